@@ -1,0 +1,21 @@
+# Figure 9 of the paper: 3 UAVs through an artificial forest, from (12.8, 7.0) to (-50, 25).
+name: forest_3
+duration: 150         # s
+seed: 1
+world:
+  forest:
+    min: [-40.0, -2.0]
+    max: [4.0, 34.0]
+    density: 0.03
+    min_spacing: 4.0
+    radius_min: 0.1
+    radius_max: 0.25
+    height: 6.0       # artificial obstacles, taller than the flight altitude
+swarm:
+  count: 3
+  start: {center: [12.8, 7.0, 3.0], radii: [2.5, 2.5, 0.5], min_spacing: 2.5}
+  goal: [-50.0, 25.0, 3.0]
+perception:
+  neighbors: {model: ideal}
+  obstacles: {model: known}
+flight: {model: kinematic}

@@ -1,0 +1,16 @@
+# Figure 7a of the paper: 5 UAVs through a 4 m wide gap in a wall, goal 30 m ahead.
+name: narrow_passage_5
+duration: 90          # s
+seed: 1
+world:
+  walls:              # Two walls at x = 20 m leaving a 4 m gap between their surfaces.
+    - {from: [20.0, -22.25], to: [20.0, -2.25], thickness: 0.5, height: 20.0}
+    - {from: [20.0, 2.25], to: [20.0, 22.25], thickness: 0.5, height: 20.0}
+swarm:
+  count: 5
+  start: {center: [6.0, 3.0, 5.0], radii: [3.0, 3.0, 1.5], min_spacing: 2.5}
+  goal: [30.0, 0.0, 5.0]
+perception:
+  neighbors: {model: ideal}
+  obstacles: {model: known}
+flight: {model: kinematic}

@@ -1,0 +1,17 @@
+# Figure 10 of the paper: 4 UAVs in open space, a sequence of goals (UVDAR in the loop in the
+# paper; here the neighbor model is chosen by perception.neighbors.model).
+name: open_4
+duration: 180         # s
+seed: 1
+swarm:
+  count: 4
+  start: {center: [0.0, 0.0, 5.0], radii: [2.5, 2.5, 0.5], min_spacing: 2.5}
+  goals:
+    - [30.0, 0.0, 5.0]
+    - [30.0, 30.0, 6.0]
+    - [0.0, 30.0, 5.0]
+    - [0.0, 0.0, 5.0]
+perception:
+  neighbors: {model: ideal}
+  obstacles: {model: known}
+flight: {model: kinematic}

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs what uvswarm needs to build and test, from Debian's packages only (Debian 12).
+# Idempotent: installs only what is missing, and does nothing when all is there.
+# Runs as root, or through sudo.
+set -euo pipefail
+
+packages=(
+  g++ make cmake ninja-build pkg-config   # toolchain
+  libeigen3-dev                           # linear algebra
+  libyaml-cpp-dev                         # scenario files
+  nlohmann-json3-dev                      # summary.json
+  libcli11-dev                            # command line
+  libgtest-dev libgmock-dev               # tests
+  libbenchmark-dev                        # benchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "install-deps: installing ${missing[*]}" >&2
+if [ "$(id -u)" -eq 0 ]; then
+  as_root=()
+elif command -v sudo >/dev/null 2>&1; then
+  as_root=(sudo)
+else
+  echo "install-deps: need root to install: ${missing[*]}" >&2
+  echo "  run as root: apt-get install -y ${missing[*]}" >&2
+  exit 1
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${as_root[@]}" apt-get update -qq
+"${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,30 @@
+# One library per module (DESIGN §3); dependencies point one way:
+# geometry <- world <- swarm <- agent <- sim <- cli. agent does not link sim or world:
+# the onboard software cannot reach the truth (DESIGN §2).
+
+add_library(uvswarm_geometry uvswarm/geometry/shapes.cpp)
+target_include_directories(uvswarm_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvswarm_geometry PUBLIC Eigen3::Eigen)
+
+add_library(uvswarm_world uvswarm/world/world.cpp uvswarm/world/yaml_reader.cpp)
+target_link_libraries(uvswarm_world PUBLIC uvswarm_geometry yaml-cpp)
+
+add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
+target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
+
+add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp)
+target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)
+
+add_library(uvswarm_sim
+  uvswarm/sim/scenario_yaml.cpp
+  uvswarm/sim/grid.cpp
+  uvswarm/sim/metrics.cpp
+  uvswarm/sim/perception.cpp
+  uvswarm/sim/simulator.cpp
+  uvswarm/sim/thread_pool.cpp
+  uvswarm/sim/recorder.cpp)
+target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(uvswarm cli/main.cpp cli/output_dir.cpp)
+target_link_libraries(uvswarm PRIVATE uvswarm_sim CLI11::CLI11)
+set_target_properties(uvswarm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

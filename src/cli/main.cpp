@@ -1,0 +1,307 @@
+// The `uvswarm` command (DESIGN §5): run one scenario, or sweep a grid of settings.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "output_dir.hpp"
+#include "progress.hpp"
+#include "uvswarm/sim/recorder.hpp"
+#include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace uvswarm::cli {
+namespace {
+
+constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
+
+int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+// Progress of a single run, drawn on the terminal.
+class ProgressObserver : public sim::RunObserver {
+ public:
+  ProgressObserver(sim::RunObserver* inner, ProgressBar& bar, double duration_s)
+      : inner_(inner), bar_(bar), duration_s_(duration_s), start_(std::chrono::steady_clock::now()) {}
+  void on_trajectory(const sim::SimState& s) override { if (inner_) inner_->on_trajectory(s); }
+  void on_metrics(const sim::MetricsRow& r) override { if (inner_) inner_->on_metrics(r); }
+  void on_progress(double f) override {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "t = %.0f/%.0f s, %.1fx real time", f * duration_s_, duration_s_,
+                  wall > 0 ? f * duration_s_ / wall : 0.0);
+    bar_.update(f, detail);
+  }
+
+ private:
+  sim::RunObserver* inner_;
+  ProgressBar& bar_;
+  double duration_s_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+struct RunResult {
+  nlohmann::ordered_json summary;
+};
+
+nlohmann::ordered_json simulate(const sim::Scenario& s, int threads, sim::RunObserver* obs) {
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::Simulator simulator(s, threads);
+  const sim::RunSummary r = simulator.run(obs);
+  sim::RunInfo info;
+  info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  info.threads = threads;
+  return sim::summary_json(s, r, info);
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error(path + ": cannot write the file");
+}
+
+void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
+  const auto num = [&](const char* k) -> std::string {
+    const auto& v = j[k];
+    if (v.is_null()) return "none";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", v.get<double>());
+    return buf;
+  };
+  std::printf("%s (seed %llu, %d UAVs, neighbors %s, obstacles %s, flight %s)\n", j["scenario"].get<std::string>().c_str(),
+              static_cast<unsigned long long>(j["seed"].get<std::uint64_t>()), j["agents"].get<int>(),
+              j["perception"]["neighbors"].get<std::string>().c_str(),
+              j["perception"]["obstacles"].get<std::string>().c_str(), j["flight"].get<std::string>().c_str());
+  std::printf("  collisions: %d UAV-UAV, %d UAV-obstacle\n", j["collisions"]["uav_uav"].get<int>(),
+              j["collisions"]["uav_obstacle"].get<int>());
+  std::printf("  min UAV distance %s m, mean %s m, min obstacle distance %s m\n", num("min_uav_distance_m").c_str(),
+              num("mean_uav_distance_m").c_str(), num("min_obstacle_distance_m").c_str());
+  std::printf("  goals reached %.0f %%, time to goal %s s, order %s, deviation energy %s\n",
+              100.0 * j["goal_reached_fraction"].get<double>(), num("time_to_goal_s").c_str(), num("order").c_str(),
+              num("deviation_energy").c_str());
+  std::printf("  %.1f s simulated in %.2f s: %.1fx real time\n", j["sim_time_s"].get<double>(),
+              j["wall_time_s"].get<double>(), j["realtime_factor"].is_null() ? 0.0 : j["realtime_factor"].get<double>());
+  std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv)\n", dir.c_str());
+}
+
+int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
+            const std::vector<std::string>& sets, bool quiet, int threads) {
+  const sim::Scenario s = sim::load_scenario(scenario, sets, seed);
+  if (out.empty()) out = "results/" + s.name;
+  StagedDir dir(out);
+  sim::CsvRecorder recorder(dir.path());
+  ProgressBar bar(s.name, quiet);
+  ProgressObserver progress(&recorder, bar, s.duration_s);
+  const auto summary = simulate(s, threads, &progress);
+  bar.finish();
+  recorder.close();
+  write_text(dir.path() + "/summary.json", summary.dump(2) + "\n");
+  dir.commit();
+  if (!quiet) print_summary(summary, out);
+  return kExitOk;
+}
+
+// "A..B" or "A,B,C" or "A".
+std::vector<std::uint64_t> parse_seeds(const std::string& text) {
+  std::vector<std::uint64_t> seeds;
+  const auto to_u64 = [&](const std::string& t) {
+    std::size_t used = 0;
+    unsigned long long v = 0;
+    try { v = std::stoull(t, &used); } catch (const std::exception&) { used = 0; }
+    if (used != t.size() || t.empty() || t[0] == '-')
+      throw world::InputError("--seeds " + text + ": expected A..B, A,B,C or A (non-negative integers)");
+    return static_cast<std::uint64_t>(v);
+  };
+  const auto dots = text.find("..");
+  if (dots != std::string::npos) {
+    const auto a = to_u64(text.substr(0, dots)), b = to_u64(text.substr(dots + 2));
+    if (b < a || b - a > 100000) throw world::InputError("--seeds " + text + ": the range is empty or too long");
+    for (auto v = a; v <= b; ++v) seeds.push_back(v);
+  } else {
+    std::stringstream ss(text);
+    for (std::string part; std::getline(ss, part, ',');) seeds.push_back(to_u64(part));
+  }
+  if (seeds.empty()) throw world::InputError("--seeds " + text + ": no seed given");
+  return seeds;
+}
+
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+GridAxis parse_grid(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw world::InputError("--grid " + text + ": expected key=v1,v2,... e.g. --grid perception.neighbors.sigma_r=0,0.5");
+  GridAxis axis{text.substr(0, eq), {}};
+  std::stringstream ss(text.substr(eq + 1));
+  for (std::string v; std::getline(ss, v, ',');) {
+    if (v.empty()) throw world::InputError("--grid " + text + ": empty value");
+    axis.values.push_back(v);
+  }
+  return axis;
+}
+
+std::string csv_cell(const nlohmann::ordered_json& v) {
+  if (v.is_null()) return "";
+  if (v.is_string()) {
+    const std::string s = v.get<std::string>();
+    return s.find_first_of(",\"") == std::string::npos ? s : "\"" + s + "\"";
+  }
+  return v.dump();
+}
+
+int cmd_sweep(const std::string& scenario, std::string out, const std::vector<std::string>& grids,
+              const std::string& seeds_text, const std::vector<std::string>& sets, bool quiet, int jobs) {
+  std::vector<GridAxis> axes;
+  for (const auto& g : grids) axes.push_back(parse_grid(g));
+  const std::vector<std::uint64_t> seeds = parse_seeds(seeds_text);
+
+  // The cartesian product, grid-major and seed-minor; every run is validated before any runs.
+  struct Job {
+    std::vector<std::string> values;
+    std::uint64_t seed;
+    sim::Scenario scenario;
+  };
+  std::vector<Job> jobs_list;
+  std::vector<std::size_t> idx(axes.size(), 0);
+  for (bool more = true; more;) {
+    std::vector<std::string> overrides = sets, values;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      values.push_back(axes[a].values[idx[a]]);
+      overrides.push_back(axes[a].key + "=" + values.back());
+    }
+    for (std::uint64_t seed : seeds) jobs_list.push_back({values, seed, sim::load_scenario(scenario, overrides, seed)});
+    more = false;
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      if (++idx[a] < axes[a].values.size()) { more = true; break; }
+      idx[a] = 0;
+    }
+  }
+  if (out.empty()) out = "results/sweep-" + jobs_list.front().scenario.name;
+  StagedDir dir(out);
+
+  std::vector<nlohmann::ordered_json> results(jobs_list.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  ProgressBar bar("sweep", quiet);
+  std::mutex bar_mutex;
+  const auto worker = [&] {
+    for (std::size_t k; (k = next++) < jobs_list.size();) {
+      results[k] = simulate(jobs_list[k].scenario, 1, nullptr);
+      const std::size_t d = ++done;
+      std::lock_guard<std::mutex> lock(bar_mutex);
+      bar.update(static_cast<double>(d) / jobs_list.size(),
+                 std::to_string(d) + "/" + std::to_string(jobs_list.size()) + " runs");
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(jobs_list.size()))); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  bar.finish();
+
+  std::string csv;
+  for (const auto& a : axes) csv += a.key + ",";
+  csv += "seed";
+  std::vector<std::pair<std::string, nlohmann::ordered_json>> flat;
+  sim::flatten_json(results.front(), "", flat);
+  for (const auto& [k, v] : flat) csv += "," + k;
+  csv += "\n";
+  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
+    for (const auto& v : jobs_list[k].values) csv += csv_cell(v) + ",";
+    csv += std::to_string(jobs_list[k].seed);
+    flat.clear();
+    sim::flatten_json(results[k], "", flat);
+    for (const auto& [key, v] : flat) csv += "," + csv_cell(v);
+    csv += "\n";
+  }
+  write_text(dir.path() + "/sweep.csv", csv);
+  dir.commit();
+  if (!quiet) {
+    // One line per grid point: the collisions and the spread of the minimum distance over seeds.
+    std::printf("%zu runs -> %s/sweep.csv\n", jobs_list.size(), out.c_str());
+    for (std::size_t k = 0; k < jobs_list.size(); k += seeds.size()) {
+      int coll = 0;
+      double min_d = 1e300, sum_d = 0, goals = 0;
+      for (std::size_t s = 0; s < seeds.size(); ++s) {
+        const auto& r = results[k + s];
+        coll += r["collisions"]["uav_uav"].get<int>() + r["collisions"]["uav_obstacle"].get<int>();
+        const double d = r["min_uav_distance_m"].is_null() ? 0.0 : r["min_uav_distance_m"].get<double>();
+        min_d = std::min(min_d, d);
+        sum_d += d;
+        goals += r["goal_reached_fraction"].get<double>();
+      }
+      std::string label;
+      for (std::size_t a = 0; a < axes.size(); ++a) label += axes[a].key + "=" + jobs_list[k].values[a] + " ";
+      std::printf("  %s: collisions %d, min_uav_distance_m mean %.2f (worst %.2f), goals %.0f %%\n",
+                  label.empty() ? "(no grid)" : label.c_str(), coll, sum_d / seeds.size(), min_d,
+                  100.0 * goals / seeds.size());
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+}  // namespace uvswarm::cli
+
+int main(int argc, char** argv) {
+  using namespace uvswarm::cli;
+  CLI::App app{"uvswarm: decentralized UAV swarms without communication, localizing each other with UV vision.\n"
+               "Docs: README.md, docs/scenarios.md (scenario keys), docs/ARCHITECTURE.md."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "uvswarm 0.1");
+
+  std::string scenario, out, seed_text, seeds_text;
+  std::vector<std::string> sets, grids;
+  bool quiet = false;
+  int threads = default_threads(), jobs = default_threads();
+
+  auto* run = app.add_subcommand("run", "Run one scenario; write DIR/summary.json, metrics.csv, trajectories.csv.");
+  run->add_option("scenario", scenario, "Scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
+  run->add_option("--out", out, "Output directory (default: results/<scenario name>); replaced whole on success");
+  run->add_option("--seed", seed_text, "Seed of every random stream (overrides the file's 'seed')");
+  run->add_option("--set", sets, "Override a scenario key, e.g. --set perception.neighbors.model=noisy (repeatable)");
+  run->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  run->add_option("--threads", threads, "Worker threads (results are identical for any count)")->check(CLI::Range(1, 256));
+
+  auto* sweep = app.add_subcommand("sweep", "Run the cartesian product of --grid values and --seeds, in parallel; "
+                                            "write DIR/sweep.csv (one row per run).");
+  sweep->add_option("scenario", scenario, "Scenario YAML file")->required();
+  sweep->add_option("--grid", grids, "key=v1,v2,... (repeatable; the product is run)");
+  sweep->add_option("--seeds", seeds_text, "Seeds: A..B, A,B,C or A")->required();
+  sweep->add_option("--set", sets, "Override a scenario key for every run (repeatable)");
+  sweep->add_option("--out", out, "Output directory (default: results/sweep-<scenario name>)");
+  sweep->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
+  sweep->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitBadInput;
+  }
+
+  try {
+    if (*run) {
+      std::optional<std::uint64_t> seed;
+      if (!seed_text.empty()) {
+        const auto seeds = parse_seeds(seed_text);
+        if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + seed_text + ": give one seed");
+        seed = seeds.front();
+      }
+      return cmd_run(scenario, out, seed, sets, quiet, threads);
+    }
+    return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
+  } catch (const uvswarm::world::InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvswarm: %s\n", e.what());
+    return kExitFailure;
+  }
+}

@@ -1,0 +1,101 @@
+#include "uvswarm/agent/onboard.hpp"
+
+#include <cmath>
+
+namespace uvswarm::agent {
+
+using geometry::rotate_yaw;
+using geometry::unrotate_yaw;
+
+Onboard::Onboard(AgentConfig config) : config_(std::move(config)), tracker_(config_.tracker) {
+  const auto n = static_cast<std::size_t>(std::ceil(config_.own_history_s * config_.base_rate_hz)) + 2;
+  history_t_s_.assign(n, -1e300);
+  history_.assign(n, OwnState{});
+  tracker_.reserve(64);
+  circles_.reserve(64);
+  lines_.reserve(16);
+  neighbors_.reserve(64);
+  particles_.reserve(80);
+}
+
+const OwnState& Onboard::own_at(double t_s) const {
+  // Newest stored state not after t_s (the newest one if all are older or the ring is short).
+  const std::size_t n = history_.size();
+  std::size_t best = (history_next_ + n - 1) % n;
+  for (std::size_t k = 0; k < history_size_; ++k) {
+    const std::size_t i = (history_next_ + n - 1 - k) % n;
+    best = i;
+    if (history_t_s_[i] <= t_s + 1e-9) break;
+  }
+  return history_[best];
+}
+
+const Command& Onboard::step(const SensorFrame& frame) {
+  // Remember our own state, to place detections that arrive with latency.
+  history_t_s_[history_next_] = frame.t_s;
+  history_[history_next_] = frame.own;
+  history_next_ = (history_next_ + 1) % history_.size();
+  history_size_ = std::min(history_size_ + 1, history_.size());
+
+  if (frame.neighbors_updated) {
+    for (const NeighborDetection& det : frame.neighbors) tracker_.update(det, own_at(det.t_s));
+  }
+  tracker_.prune(frame.t_s);
+  if (frame.obstacles_updated) {
+    circles_.assign(frame.circles.begin(), frame.circles.end());
+    lines_.assign(frame.lines.begin(), frame.lines.end());
+  }
+
+  // The model runs at its own rate lambda.
+  if (frame.t_s + 1e-9 >= next_model_t_s_) {
+    run_model(frame);
+    const double period = 1.0 / config_.model.rate_hz;
+    next_model_t_s_ = next_model_t_s_ < 0.0 ? frame.t_s + period : next_model_t_s_ + period;
+    if (next_model_t_s_ <= frame.t_s) next_model_t_s_ = frame.t_s + period;
+  }
+  return command_;
+}
+
+void Onboard::run_model(const SensorFrame& frame) {
+  const OwnState& own = frame.own;
+  const Vec3 v_i_H = unrotate_yaw(own.yaw_rad, own.v_W);
+
+  // Neighbors: tracks predicted to now, expressed in our heading frame.
+  neighbors_.clear();
+  for (const Track& t : tracker_.tracks()) {
+    const Vec3 p_now_W = t.p_W + t.v_W * (frame.t_s - t.t_s);
+    const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
+                         ? Vec3(t.v_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
+                         : t.v_W;
+    neighbors_.push_back({unrotate_yaw(own.yaw_rad, p_now_W - own.p_W), unrotate_yaw(own.yaw_rad, v_W)});
+  }
+
+  // Obstacles: virtual swarm particles (eqs. (10)-(13)).
+  particles_.clear();
+  for (const ObstacleCircle& c : circles_)
+    if (c.c_H.norm() > c.radius_m) particles_.push_back(swarm::circle_particle(c.c_H, c.radius_m, v_i_H));
+  for (const ObstacleLine& l : lines_)
+    if (l.p_nearest_H.norm() > 0.0) particles_.push_back(swarm::line_particle(l.n_H, l.p_nearest_H, v_i_H));
+
+  // Goal sequence: advance when the current goal is within the goal radius.
+  const auto& goals = config_.goals_W;
+  Vec3 goal_H = Vec3::Zero();
+  if (!goals.empty()) {
+    if ((goals[goal_index_] - own.p_W).norm() <= config_.goal_radius_m) {
+      if (goal_index_ + 1 < static_cast<int>(goals.size())) ++goal_index_;
+      else final_reached_ = true;
+    }
+    goal_H = unrotate_yaw(own.yaw_rad, goals[goal_index_] - own.p_W);
+  }
+
+  trace_.out = swarm::step(neighbors_, particles_, goal_H, !goals.empty(), config_.model);
+  trace_.neighbors = static_cast<int>(neighbors_.size());
+  trace_.obstacles = static_cast<int>(particles_.size());
+
+  // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
+  command_.v_ref_W = rotate_yaw(own.yaw_rad, trace_.out.v_mps);
+  command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, trace_.out.r_d_m);
+  command_.yaw_ref_rad = own.yaw_rad;
+}
+
+}  // namespace uvswarm::agent

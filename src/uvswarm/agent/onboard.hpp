@@ -1,0 +1,69 @@
+// One UAV's whole onboard software: direct localization -> neighbor tracks, obstacle
+// perception -> virtual particles, the swarming model, goal navigation -> flight command.
+//
+// The boundary of the no-communication invariant (DESIGN §2): `step` takes this agent's own
+// SensorFrame and returns its own Command. This target links geometry and swarm only; it cannot
+// see the simulator, the world's truth or another agent (tests/agent/onboard_test.cpp checks it).
+#pragma once
+
+#include <vector>
+
+#include "uvswarm/agent/neighbor_tracker.hpp"
+#include "uvswarm/agent/sensor_frame.hpp"
+#include "uvswarm/swarm/model.hpp"
+
+namespace uvswarm::agent {
+
+/// Configuration of one agent, fixed at construction.
+struct AgentConfig {
+  swarm::ModelParams model;        ///< The swarming model.
+  std::vector<Vec3> goals_W;       ///< Goal sequence in the odometry frame (may be empty), m.
+  double goal_radius_m = 3.0;      ///< A goal counts as reached within this distance, m (> 0).
+  TrackerParams tracker;           ///< Neighbor tracking.
+  double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
+  double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
+};
+
+/// Introspection of the last model step (for recording and figures; not used by the loop).
+struct ModelTrace {
+  swarm::StepOutput out;   ///< Forces and velocity of the last model step (in H).
+  int neighbors = 0;       ///< Neighbors the model used.
+  int obstacles = 0;       ///< Virtual particles the model used.
+};
+
+class Onboard {
+ public:
+  explicit Onboard(AgentConfig config);
+
+  /// Processes this tick's sensor frame; returns the command to hold until the next call.
+  /// Precondition: frames come in non-decreasing t_s.
+  const Command& step(const SensorFrame& frame);
+
+  /// Index of the goal the agent is heading to (== goals.size() - 1 once the last is reached).
+  int goal_index() const { return goal_index_; }
+  /// True once the last goal was reached (never true without goals).
+  bool final_goal_reached() const { return final_reached_; }
+  const ModelTrace& trace() const { return trace_; }
+  const AgentConfig& config() const { return config_; }
+
+ private:
+  const OwnState& own_at(double t_s) const;
+  void run_model(const SensorFrame& frame);
+
+  AgentConfig config_;
+  NeighborTracker tracker_;
+  std::vector<double> history_t_s_;       // Ring buffer of own-state times.
+  std::vector<OwnState> history_;         // Ring buffer of own states.
+  std::size_t history_next_ = 0, history_size_ = 0;
+  std::vector<ObstacleCircle> circles_;   // Last obstacle perception output.
+  std::vector<ObstacleLine> lines_;
+  std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
+  std::vector<swarm::VirtualParticle> particles_;    // Scratch.
+  double next_model_t_s_ = -1.0;
+  int goal_index_ = 0;
+  bool final_reached_ = false;
+  Command command_;
+  ModelTrace trace_;
+};
+
+}  // namespace uvswarm::agent

@@ -1,0 +1,66 @@
+// What one UAV's onboard software receives: its own sensors' samples, nothing else
+// (DESIGN §2: no communication). The simulator fills one per agent per tick; on a real UAV
+// the ROS adapters do. Containers keep their capacity between ticks: no allocation in the loop.
+#pragma once
+
+#include <vector>
+
+#include "uvswarm/geometry/types.hpp"
+
+namespace uvswarm::agent {
+
+using geometry::Vec3;
+
+/// The UAV's own state as its self-localization estimates it (at the kinematic flight level:
+/// an ideal odometry; at the full level: the GNSS/IMU estimator's output).
+struct OwnState {
+  Vec3 p_W = Vec3::Zero();   ///< Position in the world (odometry) frame, m.
+  Vec3 v_W = Vec3::Zero();   ///< Velocity in W, m/s.
+  double yaw_rad = 0.0;      ///< Heading: rotation of H about W's z, rad.
+};
+
+/// One neighbor detection from direct localization (ideal, noisy or UVDAR).
+struct NeighborDetection {
+  int id = -1;                ///< Identity decoded from the neighbor's blinking (>= 0).
+  Vec3 p_H = Vec3::Zero();    ///< Neighbor's position relative to the observer, in the observer's H at t_s, m.
+  double t_s = 0.0;           ///< Time the measurement was taken (before any latency), s.
+};
+
+/// A circular obstacle cross-section at the observer's altitude.
+struct ObstacleCircle {
+  Vec3 c_H = Vec3::Zero();   ///< Centre relative to the observer, in H (z = 0: same altitude), m.
+  double radius_m = 0.0;     ///< Radius, m.
+};
+
+/// A line obstacle (a wall's face) as seen in the horizontal plane.
+struct ObstacleLine {
+  Vec3 n_H = Vec3::UnitX();         ///< Unit normal in H, pointing from the line toward the observer.
+  Vec3 p_nearest_H = Vec3::Zero();  ///< Observed point nearest to the observer, in H, m (eq. (13)).
+};
+
+/// Everything one agent's sensors delivered at time t_s.
+struct SensorFrame {
+  double t_s = 0.0;                          ///< Time of this frame, s.
+  OwnState own;                              ///< Self-localization sample at t_s.
+  bool neighbors_updated = false;            ///< A new direct-localization output arrived this tick.
+  std::vector<NeighborDetection> neighbors;  ///< That output (valid when neighbors_updated).
+  bool obstacles_updated = false;            ///< A new obstacle-perception output arrived this tick.
+  std::vector<ObstacleCircle> circles;       ///< Circles (valid when obstacles_updated).
+  std::vector<ObstacleLine> lines;           ///< Lines (valid when obstacles_updated).
+
+  void clear_outputs() {
+    neighbors_updated = obstacles_updated = false;
+    neighbors.clear();
+    circles.clear();
+    lines.clear();
+  }
+};
+
+/// What the onboard software asks of its flight stack.
+struct Command {
+  Vec3 v_ref_W = Vec3::Zero();  ///< Desired velocity (the swarming velocity v_i in W), m/s.
+  Vec3 p_ref_W = Vec3::Zero();  ///< Position reference r_k = r_{k-1} + r_d (figure 5), in W, m.
+  double yaw_ref_rad = 0.0;     ///< Desired heading, rad.
+};
+
+}  // namespace uvswarm::agent

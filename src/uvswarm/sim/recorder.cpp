@@ -1,0 +1,110 @@
+#include "uvswarm/sim/recorder.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace uvswarm::sim {
+
+namespace {
+
+std::FILE* open_or_throw(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot create the file");
+  return f;
+}
+
+// Non-finite numbers are written as JSON null.
+nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+
+}  // namespace
+
+CsvRecorder::CsvRecorder(const std::string& dir) : dir_(dir) {
+  traj_ = open_or_throw(dir + "/trajectories.csv");
+  metrics_ = open_or_throw(dir + "/metrics.csv");
+  std::fputs("t_s,agent,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,yaw_rad\n", traj_);
+  std::fputs("t_s,mean_uav_distance_m,min_uav_distance_m,min_obstacle_distance_m,deviation_energy,order,union,"
+             "connectivity,goal_reached_fraction\n",
+             metrics_);
+}
+
+CsvRecorder::~CsvRecorder() {
+  if (traj_) std::fclose(traj_);
+  if (metrics_) std::fclose(metrics_);
+}
+
+void CsvRecorder::on_trajectory(const SimState& s) {
+  for (std::size_t i = 0; i < s.p_W.size(); ++i) {
+    const Vec3& p = s.p_W[i];
+    const Vec3& v = s.v_W[i];
+    std::fprintf(traj_, "%.3f,%zu,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f\n", s.t_s, i, p.x(), p.y(), p.z(), v.x(), v.y(),
+                 v.z(), s.yaw_rad[i]);
+  }
+}
+
+void CsvRecorder::on_metrics(const MetricsRow& r) {
+  // Costly metrics are blank on the rows where they were not computed.
+  char uni[32] = "", conn[32] = "", obs[32] = "";
+  if (r.union_value) std::snprintf(uni, sizeof uni, "%.6g", *r.union_value);
+  if (r.connectivity) std::snprintf(conn, sizeof conn, "%.6g", *r.connectivity);
+  if (std::isfinite(r.min_obstacle_distance_m)) std::snprintf(obs, sizeof obs, "%.4f", r.min_obstacle_distance_m);
+  std::fprintf(metrics_, "%.3f,%.4f,%.4f,%s,%.6g,%.6g,%s,%s,%.6g\n", r.t_s, r.mean_uav_distance_m,
+               r.min_uav_distance_m, obs, r.deviation_energy, r.order, uni, conn, r.goal_reached_fraction);
+}
+
+void CsvRecorder::close() {
+  bool ok = true;
+  for (std::FILE** f : {&traj_, &metrics_}) {
+    if (*f == nullptr) continue;
+    ok = ok && std::ferror(*f) == 0;
+    ok = (std::fclose(*f) == 0) && ok;
+    *f = nullptr;
+  }
+  if (!ok) throw std::runtime_error(dir_ + ": writing the CSV files failed (disk full?)");
+}
+
+nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, const RunInfo& info) {
+  using json = nlohmann::ordered_json;
+  const auto& m = s.swarm.agent.model;
+  json j;
+  j["scenario"] = s.name;
+  j["scenario_file"] = s.file;
+  j["seed"] = s.seed;
+  j["agents"] = s.swarm.count;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = info.wall_time_s;
+  j["realtime_factor"] = info.wall_time_s > 0 ? json(r.sim_time_s / info.wall_time_s) : json(nullptr);
+  j["threads"] = info.threads;
+  j["collisions"] = {{"uav_uav", r.collisions_uav_uav}, {"uav_obstacle", r.collisions_uav_obstacle}};
+  j["min_uav_distance_m"] = number_or_null(r.min_uav_distance_m);
+  j["mean_uav_distance_m"] = r.mean_uav_distance_m;
+  j["min_obstacle_distance_m"] = number_or_null(r.min_obstacle_distance_m);
+  j["goal_reached_fraction"] = r.goal_reached_fraction;
+  j["time_to_goal_s"] = r.time_to_goal_s ? json(*r.time_to_goal_s) : json(nullptr);
+  j["goal_radius_m"] = s.swarm.goal_radius_m;
+  j["order"] = r.order;
+  j["deviation_energy"] = r.deviation_energy;
+  j["lattice_spacing_m"] = r.lattice_spacing_m;
+  j["perception"] = {{"neighbors", to_string(s.neighbors.model)}, {"obstacles", to_string(s.obstacles.model)}};
+  j["flight"] = to_string(s.flight.model);
+  j["communication"] = false;
+  j["obstacles"] = {{"cylinders", s.world.cylinders.size()}, {"walls", s.world.walls.size()}};
+  j["model"] = {{"neighbor_radius_m", m.neighbor_radius_m},     {"obstacle_radius_m", m.obstacle_radius_m},
+                {"rate_hz", m.rate_hz},                         {"max_speed_mps", m.max_speed_mps},
+                {"pair_spacing_m", swarm::pair_equilibrium_spacing_m(m)},
+                {"neighbor_velocity", swarm::to_string(m.neighbor_velocity)},
+                {"separation_aggregation", swarm::to_string(m.separation_aggregation)},
+                {"obstacle_aggregation", swarm::to_string(m.obstacle_aggregation)}};
+  j["numerical_warnings"] = r.numerical_warnings;
+  return j;
+}
+
+void flatten_json(const nlohmann::ordered_json& j, const std::string& prefix,
+                  std::vector<std::pair<std::string, nlohmann::ordered_json>>& out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) flatten_json(*it, key, out);
+    else out.emplace_back(key, *it);
+  }
+}
+
+}  // namespace uvswarm::sim

@@ -1,0 +1,42 @@
+// Run outputs: trajectories.csv, metrics.csv and summary.json (DESIGN §5).
+#pragma once
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "uvswarm/sim/simulator.hpp"
+
+namespace uvswarm::sim {
+
+/// Streams trajectories.csv and metrics.csv into a directory as the run goes.
+class CsvRecorder : public RunObserver {
+ public:
+  /// Opens both files in `dir` (which must exist); throws std::runtime_error on I/O failure.
+  explicit CsvRecorder(const std::string& dir);
+  ~CsvRecorder() override;
+  void on_trajectory(const SimState& s) override;
+  void on_metrics(const MetricsRow& row) override;
+  /// Flushes and closes; throws std::runtime_error if anything failed to write.
+  void close();
+
+ private:
+  std::FILE* traj_ = nullptr;
+  std::FILE* metrics_ = nullptr;
+  std::string dir_;
+};
+
+/// Facts about the run that are not in RunSummary.
+struct RunInfo {
+  double wall_time_s = 0.0;
+  int threads = 1;
+};
+
+/// The summary.json object (every field of DESIGN §5, and more).
+nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, const RunInfo& info);
+
+/// Flattens nested JSON objects into dotted keys ("collisions.uav_uav"), in document order.
+void flatten_json(const nlohmann::ordered_json& j, const std::string& prefix,
+                  std::vector<std::pair<std::string, nlohmann::ordered_json>>& out);
+
+}  // namespace uvswarm::sim

@@ -1,0 +1,101 @@
+// A scenario: the immutable model of one simulation run (MuJoCo's mjModel, Drake's System).
+// Loaded from YAML (docs/scenarios.md documents every key), validated once; the simulator
+// never changes it. Mutable state lives in sim::SimState.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/world/world.hpp"
+
+namespace uvswarm::sim {
+
+using geometry::Vec3;
+
+/// Neighbor perception fidelity (DESIGN §3).
+enum class NeighborModel { kIdeal, kNoisy, kUvdarPoints, kUvdar };
+/// Obstacle perception fidelity.
+enum class ObstacleModel { kKnown, kLidar };
+/// Flight fidelity.
+enum class FlightModel { kKinematic, kFull };
+
+std::string to_string(NeighborModel m);
+std::string to_string(ObstacleModel m);
+std::string to_string(FlightModel m);
+
+struct NeighborPerception {
+  NeighborModel model = NeighborModel::kIdeal;
+  double rate_hz = 10.0;             ///< Output rate of direct localization, Hz (> 0).
+  double range_m = 15.0;             ///< Detection range, m (> 0).
+  double fov_azimuth_rad = 2 * M_PI; ///< Full horizontal field of view, centred on the heading, rad.
+  double fov_elevation_rad = M_PI;   ///< Full vertical field of view, centred on the horizon, rad.
+  double sigma_r_m = 0.0;            ///< Std of the range error (noisy), m.
+  double sigma_azimuth_rad = 0.0;    ///< Std of the azimuth error (noisy), rad.
+  double sigma_elevation_rad = 0.0;  ///< Std of the elevation error (noisy), rad.
+  double dropout = 0.0;              ///< Probability a detection is lost (noisy), [0, 1].
+  double latency_s = 0.0;            ///< Delay from measurement to delivery (noisy), s (>= 0).
+};
+
+struct ObstaclePerception {
+  ObstacleModel model = ObstacleModel::kKnown;
+  double rate_hz = 20.0;    ///< Output rate (the laser's), Hz (> 0).
+  double range_m = 14.0;    ///< Obstacles whose surface is nearer than this are perceived, m (> 0).
+};
+
+struct FlightParams {
+  FlightModel model = FlightModel::kKinematic;
+  double max_speed_mps = 4.0;          ///< Vehicle speed limit, m/s (> 0).
+  double max_accel_mps2 = 3.0;         ///< Vehicle acceleration limit, m/s^2 (> 0).
+  double time_constant_s = 0.3;        ///< Velocity tracking time constant, s (> 0).
+};
+
+/// Start of the swarm: explicit positions, or a random region with a minimum spacing.
+struct StartSpec {
+  std::vector<Vec3> positions_W;         ///< Start positions, m: explicit, or placed in the region at load.
+  Vec3 region_center_W{0, 0, 5};         ///< Centre of the ellipsoidal start region, m.
+  Vec3 region_radii_m{5, 5, 1};          ///< Semi-axes of the region, m (>= 0).
+  double min_spacing_m = 2.5;            ///< Minimum distance between start positions, m (> 0).
+  double yaw_rad = 0.0;                  ///< Initial heading of every UAV, rad.
+};
+
+struct SwarmSpec {
+  int count = 1;                         ///< Number of UAVs (>= 1).
+  StartSpec start;
+  std::vector<Vec3> goals_W;             ///< Goal sequence shared by every UAV, m.
+  double goal_radius_m = 0.0;            ///< Per-UAV goal radius, m; set from the swarm size when 0.
+  double body_radius_m = 0.4;            ///< Radius of one UAV's body for collisions, m (> 0).
+  agent::AgentConfig agent;              ///< Onboard software (model, tracker); goals filled in from above.
+};
+
+struct OutputSpec {
+  double metrics_rate_hz = 10.0;         ///< Rate of metrics.csv rows, Hz (> 0).
+  double connectivity_rate_hz = 1.0;     ///< Rate of the costly metrics (union, connectivity), Hz (> 0).
+  double trajectory_rate_hz = 10.0;      ///< Rate of trajectories.csv rows, Hz (> 0).
+  double lattice_spacing_m = 0.0;        ///< d of the deviation energy; 0: the model's pair equilibrium.
+};
+
+struct Scenario {
+  std::string name;                 ///< Scenario name (for summaries).
+  std::string file;                 ///< File it came from.
+  double duration_s = 60.0;         ///< Simulated time, s (> 0).
+  double dt_s = 0.01;               ///< Base tick (dynamics, control), s (> 0).
+  std::uint64_t seed = 1;           ///< Seed of every random stream.
+  world::World world;               ///< Obstacles (explicit plus generated forest).
+  int forest_requested = 0;         ///< Trunks the forest generator was asked for (0: no forest).
+  SwarmSpec swarm;
+  NeighborPerception neighbors;
+  ObstaclePerception obstacles;
+  FlightParams flight;
+  OutputSpec output;
+};
+
+/// Loads and validates a scenario: `overrides` are "dotted.key=value" strings applied before
+/// validation; `seed` (if given) replaces the file's. Generates the forest and places the start
+/// positions (deterministic from the seed). Throws world::InputError naming the place.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       std::optional<std::uint64_t> seed = std::nullopt);
+
+}  // namespace uvswarm::sim

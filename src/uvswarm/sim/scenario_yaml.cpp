@@ -1,0 +1,295 @@
+// Scenario YAML -> validated Scenario. The schema is documented key by key in docs/scenarios.md;
+// keep the two in step.
+#include <cmath>
+
+#include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/world/random.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace uvswarm::sim {
+
+using world::InputError;
+using world::MapReader;
+
+std::string to_string(NeighborModel m) {
+  switch (m) {
+    case NeighborModel::kIdeal: return "ideal";
+    case NeighborModel::kNoisy: return "noisy";
+    case NeighborModel::kUvdarPoints: return "uvdar-points";
+    case NeighborModel::kUvdar: return "uvdar";
+  }
+  return "?";
+}
+std::string to_string(ObstacleModel m) { return m == ObstacleModel::kKnown ? "known" : "lidar"; }
+std::string to_string(FlightModel m) { return m == FlightModel::kKinematic ? "kinematic" : "full"; }
+
+namespace {
+
+constexpr double kInf = MapReader::kInf;
+constexpr bool kExclusive = true;
+
+void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& forest,
+                std::optional<std::uint64_t>& forest_seed, double& keep_out_margin) {
+  for (MapReader& c : r.map_list("cylinders")) {
+    geometry::Cylinder cyl;
+    if (!c.has("center")) c.fail("", "a cylinder needs 'center: [x, y]'");
+    cyl.center_W = c.vec2("center", {0, 0});
+    cyl.radius_m = c.number("radius", 0.2, 0.0, kInf, kExclusive);
+    cyl.height_m = c.number("height", 20.0, 0.0, kInf, kExclusive);
+    c.finish();
+    s.world.cylinders.push_back(cyl);
+  }
+  for (MapReader& w : r.map_list("walls")) {
+    geometry::Wall wall;
+    if (!w.has("from") || !w.has("to")) w.fail("", "a wall needs 'from: [x, y]' and 'to: [x, y]'");
+    wall.a_W = w.vec2("from", {0, 0});
+    wall.b_W = w.vec2("to", {0, 0});
+    wall.thickness_m = w.number("thickness", 0.3, 0.0, kInf, kExclusive);
+    wall.height_m = w.number("height", 20.0, 0.0, kInf, kExclusive);
+    w.finish();
+    s.world.walls.push_back(wall);
+  }
+  if (auto f = r.map("forest")) {
+    world::ForestSpec spec;
+    spec.min_W = f->vec2("min", spec.min_W);
+    spec.max_W = f->vec2("max", spec.max_W);
+    if (spec.max_W.x() <= spec.min_W.x() || spec.max_W.y() <= spec.min_W.y())
+      f->fail("max", "'world.forest.max' must exceed 'world.forest.min' in x and y");
+    spec.density_per_m2 = f->number("density", spec.density_per_m2, 0.0, 10.0, kExclusive);
+    spec.radius_min_m = f->number("radius_min", spec.radius_min_m, 0.0, kInf, kExclusive);
+    spec.radius_max_m = f->number("radius_max", spec.radius_max_m, spec.radius_min_m, kInf);
+    spec.min_spacing_m = f->number("min_spacing", spec.min_spacing_m, 2.0 * spec.radius_max_m, kInf, kExclusive);
+    spec.height_m = f->number("height", spec.height_m, 0.0, kInf, kExclusive);
+    keep_out_margin = f->number("keep_out", 2.0, 0.0, kInf);
+    if (auto seed = f->optional_number("seed", 0.0, 9.0e15)) forest_seed = static_cast<std::uint64_t>(*seed);
+    f->finish();
+    forest = spec;
+  }
+  r.finish();
+}
+
+swarm::ModelParams read_model(std::optional<MapReader> m) {
+  if (!m) return swarm::ModelParams::tuned();
+  const std::string preset = m->choice("preset", "tuned", {"tuned", "printed"});
+  swarm::ModelParams p = preset == "printed" ? swarm::ModelParams::printed() : swarm::ModelParams::tuned();
+  p.neighbor_radius_m = m->number("neighbor_radius", p.neighbor_radius_m, 0.0, kInf, kExclusive);
+  p.obstacle_radius_m = m->number("obstacle_radius", p.obstacle_radius_m, 0.0, kInf, kExclusive);
+  p.rate_hz = m->number("rate", p.rate_hz, 0.0, 1000.0, kExclusive);
+  const double old_max_speed = p.max_speed_mps;
+  p.max_speed_mps = m->number("max_speed", p.max_speed_mps, 0.0, kInf, kExclusive);
+  // The goal speed follows v_m unless set.
+  if (p.goal.speed_mps == old_max_speed) p.goal.speed_mps = p.max_speed_mps;
+  p.cohesion_weight = m->number("cohesion_weight", p.cohesion_weight, 0.0, kInf);
+  p.alignment_weight = m->number("alignment_weight", p.alignment_weight, 0.0, kInf);
+  const auto sep = m->optional_number("separation_weight", 0.0, kInf);
+  const auto spacing = m->optional_number("desired_spacing", 0.0, p.neighbor_radius_m, kExclusive);
+  if (sep && spacing)
+    m->fail("desired_spacing", "set either 'swarm.model.separation_weight' or 'swarm.model.desired_spacing', not both");
+  if (spacing && *spacing >= p.neighbor_radius_m)
+    m->fail("desired_spacing", "'swarm.model.desired_spacing' must be below neighbor_radius");
+  if (sep) p.separation_weight = *sep;
+  else if (spacing) p.separation_weight = swarm::separation_weight_for_spacing(*spacing, p.neighbor_radius_m, p.cohesion_weight);
+  else if (preset == "tuned") {
+    // Keep the tuned spacing when R_n or the cohesion weight were changed.
+    const double d = swarm::pair_equilibrium_spacing_m(swarm::ModelParams::tuned());
+    if (d < p.neighbor_radius_m)
+      p.separation_weight = swarm::separation_weight_for_spacing(d, p.neighbor_radius_m, p.cohesion_weight);
+  }
+  p.obstacle_weight = m->number("obstacle_weight", p.obstacle_weight, 0.0, kInf);
+  p.obstacle_velocity_weight = m->number("obstacle_velocity_weight", p.obstacle_velocity_weight, 0.0, kInf);
+  p.goal_weight = m->number("goal_weight", p.goal_weight, 0.0, kInf);
+  p.goal.speed_mps = m->number("goal_speed", p.goal.speed_mps, 0.0, kInf);
+  p.goal.slow_radius_m = m->number("goal_slow_radius", p.goal.slow_radius_m, 0.0, kInf);
+  const std::string nv = m->choice("neighbor_velocity", std::string(swarm::to_string(p.neighbor_velocity)),
+                                   {"neighbor", "printed"});
+  p.neighbor_velocity = nv == "printed" ? swarm::NeighborVelocity::kPrinted : swarm::NeighborVelocity::kNeighbor;
+  const std::string sep_agg = m->choice(
+      "separation_aggregation", std::string(swarm::to_string(p.separation_aggregation)), {"mean", "sum"});
+  p.separation_aggregation =
+      sep_agg == "sum" ? swarm::SeparationAggregation::kSum : swarm::SeparationAggregation::kMean;
+  const std::string agg = m->choice("obstacle_aggregation", std::string(swarm::to_string(p.obstacle_aggregation)),
+                                    {"mean", "sum", "nearest"});
+  p.obstacle_aggregation = agg == "mean"  ? swarm::ObstacleAggregation::kMean
+                           : agg == "sum" ? swarm::ObstacleAggregation::kSum
+                                          : swarm::ObstacleAggregation::kNearest;
+  m->finish();
+  return p;
+}
+
+void read_swarm(MapReader& r, Scenario& s) {
+  SwarmSpec& sw = s.swarm;
+  const bool has_count = r.has("count");
+  sw.count = r.integer("count", 1, 1, 100000);
+  if (auto st = r.map("start")) {
+    sw.start.positions_W = st->vec3_list("positions");
+    sw.start.region_center_W = st->vec3("center", sw.start.region_center_W);
+    sw.start.region_radii_m = st->vec3("radii", sw.start.region_radii_m);
+    if (sw.start.region_radii_m.minCoeff() < 0) st->fail("radii", "'swarm.start.radii' must be >= 0");
+    sw.start.min_spacing_m = st->number("min_spacing", sw.start.min_spacing_m, 0.0, kInf, kExclusive);
+    sw.start.yaw_rad = st->number("yaw", 0.0, -2 * M_PI, 2 * M_PI);
+    if (!sw.start.positions_W.empty()) {
+      if (has_count && static_cast<int>(sw.start.positions_W.size()) != sw.count)
+        st->fail("positions", "'swarm.start.positions' holds " + std::to_string(sw.start.positions_W.size()) +
+                                  " positions but 'swarm.count' is " + std::to_string(sw.count));
+      sw.count = static_cast<int>(sw.start.positions_W.size());
+    }
+    st->finish();
+  }
+  if (r.has("goal") && r.has("goals")) r.fail("goal", "set either 'swarm.goal' or 'swarm.goals', not both");
+  if (r.has("goal")) sw.goals_W.push_back(r.vec3("goal", {0, 0, 0}));
+  else sw.goals_W = r.vec3_list("goals");
+  sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
+  sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
+  sw.agent.model = read_model(r.map("model"));
+  if (auto t = r.map("tracker")) {
+    sw.agent.tracker.alpha = t->number("alpha", sw.agent.tracker.alpha, 0.0, 1.0, kExclusive);
+    sw.agent.tracker.beta = t->number("beta", sw.agent.tracker.beta, 0.0, 2.0, kExclusive);
+    sw.agent.tracker.timeout_s = t->number("timeout", sw.agent.tracker.timeout_s, 0.0, kInf, kExclusive);
+    t->finish();
+  }
+  r.finish();
+}
+
+void read_perception(std::optional<MapReader> r, Scenario& s) {
+  NeighborPerception& n = s.neighbors;
+  n.rate_hz = s.swarm.agent.model.rate_hz;
+  if (!r) return;
+  if (auto nb = r->map("neighbors")) {
+    const std::string m = nb->choice("model", "ideal", {"ideal", "noisy", "uvdar-points", "uvdar"});
+    n.model = m == "ideal" ? NeighborModel::kIdeal : m == "noisy" ? NeighborModel::kNoisy
+              : m == "uvdar-points" ? NeighborModel::kUvdarPoints : NeighborModel::kUvdar;
+    if (n.model == NeighborModel::kUvdarPoints || n.model == NeighborModel::kUvdar)
+      nb->fail("model", "perception.neighbors.model '" + m + "' is not implemented yet (issue: UVDAR); use ideal or noisy");
+    n.rate_hz = nb->number("rate", n.rate_hz, 0.0, 1000.0, kExclusive);
+    n.range_m = nb->number("range", n.range_m, 0.0, kInf, kExclusive);
+    n.fov_azimuth_rad = nb->number("fov_azimuth", n.fov_azimuth_rad, 0.0, 2 * M_PI, kExclusive);
+    n.fov_elevation_rad = nb->number("fov_elevation", n.fov_elevation_rad, 0.0, M_PI, kExclusive);
+    n.sigma_r_m = nb->number("sigma_r", n.sigma_r_m, 0.0, kInf);
+    n.sigma_azimuth_rad = nb->number("sigma_azimuth", n.sigma_azimuth_rad, 0.0, kInf);
+    n.sigma_elevation_rad = nb->number("sigma_elevation", n.sigma_elevation_rad, 0.0, kInf);
+    n.dropout = nb->number("dropout", n.dropout, 0.0, 1.0);
+    n.latency_s = nb->number("latency", n.latency_s, 0.0, 1.0);
+    nb->finish();
+  }
+  if (auto ob = r->map("obstacles")) {
+    const std::string m = ob->choice("model", "known", {"known", "lidar"});
+    if (m == "lidar") ob->fail("model", "perception.obstacles.model 'lidar' is not implemented yet (issue: lidar); use known");
+    s.obstacles.model = ObstacleModel::kKnown;
+    s.obstacles.rate_hz = ob->number("rate", s.obstacles.rate_hz, 0.0, 1000.0, kExclusive);
+    s.obstacles.range_m = ob->number("range", s.obstacles.range_m, 0.0, kInf, kExclusive);
+    ob->finish();
+  }
+  r->finish();
+}
+
+void read_flight(std::optional<MapReader> r, Scenario& s) {
+  if (!r) return;
+  const std::string m = r->choice("model", "kinematic", {"kinematic", "full"});
+  if (m == "full") r->fail("model", "flight.model 'full' is not implemented yet (issue: flight stack); use kinematic");
+  s.flight.max_speed_mps = r->number("max_speed", s.flight.max_speed_mps, 0.0, kInf, kExclusive);
+  s.flight.max_accel_mps2 = r->number("max_accel", s.flight.max_accel_mps2, 0.0, kInf, kExclusive);
+  s.flight.time_constant_s = r->number("time_constant", s.flight.time_constant_s, 0.0, kInf, kExclusive);
+  r->finish();
+}
+
+void read_output(std::optional<MapReader> r, Scenario& s) {
+  if (!r) return;
+  s.output.metrics_rate_hz = r->number("metrics_rate", s.output.metrics_rate_hz, 0.0, 1000.0, kExclusive);
+  s.output.connectivity_rate_hz = r->number("connectivity_rate", s.output.connectivity_rate_hz, 0.0, 1000.0, kExclusive);
+  s.output.trajectory_rate_hz = r->number("trajectory_rate", s.output.trajectory_rate_hz, 0.0, 1000.0, kExclusive);
+  s.output.lattice_spacing_m = r->number("lattice_spacing", 0.0, 0.0, kInf);
+  r->finish();
+}
+
+// Dart throwing in the start ellipsoid; deterministic from the seed.
+std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed, MapReader& swarm_reader) {
+  world::Rng rng(seed, 0, world::kStreamStart);
+  std::vector<Vec3> out;
+  const double spacing2 = st.min_spacing_m * st.min_spacing_m;
+  const long attempts = 2000L * count + 10000;
+  for (long a = 0; a < attempts && static_cast<int>(out.size()) < count; ++a) {
+    Vec3 u;
+    do u = {2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1};
+    while (u.squaredNorm() > 1.0);
+    const Vec3 p = st.region_center_W + u.cwiseProduct(st.region_radii_m);
+    bool ok = true;
+    for (const Vec3& q : out)
+      if ((p - q).squaredNorm() < spacing2) { ok = false; break; }
+    if (ok) out.push_back(p);
+  }
+  if (static_cast<int>(out.size()) < count)
+    swarm_reader.fail("start", "the start region holds only " + std::to_string(out.size()) + " of " +
+                                   std::to_string(count) + " UAVs at min_spacing " +
+                                   std::to_string(st.min_spacing_m) + " m: enlarge 'swarm.start.radii'");
+  return out;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       std::optional<std::uint64_t> seed) {
+  YAML::Node root = world::load_yaml_file(path);
+  auto source = std::make_shared<world::YamlSource>();
+  source->file = path;
+  for (const std::string& o : overrides) world::apply_override(root, o, *source);
+
+  MapReader r(root, "", source);
+  Scenario s;
+  s.file = path;
+  s.name = r.text("name", "");
+  if (s.name.empty()) r.fail("", "the scenario needs a 'name'");
+  s.duration_s = r.number("duration", s.duration_s, 0.0, 1e7, kExclusive);
+  s.dt_s = r.number("dt", s.dt_s, 0.0, 0.1, kExclusive);
+  s.seed = static_cast<std::uint64_t>(r.number("seed", 1.0, 0.0, 9.0e15));
+  if (seed) s.seed = *seed;
+
+  std::optional<world::ForestSpec> forest;
+  std::optional<std::uint64_t> forest_seed;
+  double keep_out_margin = 2.0;
+  if (auto w = r.map("world")) read_world(*w, s, forest, forest_seed, keep_out_margin);
+  auto sw = r.map("swarm");
+  if (!sw) r.fail("", "the scenario needs a 'swarm' section");
+  read_swarm(*sw, s);
+  read_perception(r.map("perception"), s);
+  read_flight(r.map("flight"), s);
+  read_output(r.map("output"), s);
+  r.finish();
+
+  // Rates must divide into whole base ticks.
+  const auto check_rate = [&](double hz, const char* key) {
+    const double ticks = 1.0 / (hz * s.dt_s);
+    if (ticks < 1.0 - 1e-9)
+      throw InputError(path + ":1:1: '" + std::string(key) + "' (" + std::to_string(hz) +
+                       " Hz) is faster than the base tick dt = " + std::to_string(s.dt_s) + " s");
+  };
+  check_rate(s.neighbors.rate_hz, "perception.neighbors.rate");
+  check_rate(s.obstacles.rate_hz, "perception.obstacles.rate");
+  check_rate(s.swarm.agent.model.rate_hz, "swarm.model.rate");
+
+  // Start positions, then the forest around them.
+  StartSpec& st = s.swarm.start;
+  if (st.positions_W.empty()) st.positions_W = place_start(st, s.swarm.count, s.seed, *sw);
+  if (s.swarm.goal_radius_m <= 0.0) {
+    // A compact swarm cannot put every member on one point: the disc that holds `count` UAVs at
+    // the model's spacing (hexagonal packing), plus one metre.
+    const double d = swarm::pair_equilibrium_spacing_m(s.swarm.agent.model);
+    s.swarm.goal_radius_m = 0.525 * d * std::sqrt(static_cast<double>(s.swarm.count)) + 1.0;
+  }
+  s.swarm.agent.goals_W = s.swarm.goals_W;
+  s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
+  s.swarm.agent.base_rate_hz = 1.0 / s.dt_s;
+  s.swarm.agent.own_history_s = s.neighbors.latency_s + 0.5;
+
+  if (forest) {
+    const double start_r = std::max(st.region_radii_m.x(), st.region_radii_m.y());
+    forest->keep_out.push_back({st.region_center_W.head<2>(), start_r + keep_out_margin});
+    for (const Vec3& p : st.positions_W) forest->keep_out.push_back({p.head<2>(), keep_out_margin});
+    for (const Vec3& g : s.swarm.goals_W) forest->keep_out.push_back({g.head<2>(), keep_out_margin});
+    const world::Forest f = world::generate_forest(*forest, forest_seed.value_or(s.seed));
+    s.forest_requested = f.requested;
+    s.world.cylinders.insert(s.world.cylinders.end(), f.trunks.begin(), f.trunks.end());
+  }
+  return s;
+}
+
+}  // namespace uvswarm::sim

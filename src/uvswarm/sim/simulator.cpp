@@ -1,0 +1,235 @@
+#include "uvswarm/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "uvswarm/sim/metrics.hpp"
+
+namespace uvswarm::sim {
+
+namespace {
+
+constexpr double kCloseRange_m = 3.0;  // Pairs nearer than this are checked every tick.
+
+long period_ticks(double rate_hz, double dt_s) {
+  return std::max(1L, std::lround(1.0 / (rate_hz * dt_s)));
+}
+
+std::uint64_t pair_key(int a, int b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+}
+
+}  // namespace
+
+Simulator::Simulator(const Scenario& sc, int threads)
+    : sc_(sc),
+      pool_(std::max(1, threads)),
+      obstacles_(sc.world, std::max(sc.obstacles.range_m, 1.0)),
+      neighbor_period_ticks_(period_ticks(sc.neighbors.rate_hz, sc.dt_s)),
+      obstacle_period_ticks_(period_ticks(sc.obstacles.rate_hz, sc.dt_s)) {
+  const int n = sc.swarm.count;
+  state_.p_W = sc.swarm.start.positions_W;
+  state_.v_W.assign(n, Vec3::Zero());
+  state_.yaw_rad.assign(n, sc.swarm.start.yaw_rad);
+  agents_.reserve(n);
+  for (int i = 0; i < n; ++i) agents_.emplace_back(sc.swarm.agent);
+  frames_.resize(n);
+  for (auto& f : frames_) {
+    f.neighbors.reserve(64);
+    f.circles.reserve(64);
+    f.lines.reserve(8);
+  }
+  commands_.resize(n);
+  for (int i = 0; i < n; ++i) neighbor_rng_.emplace_back(sc.seed, static_cast<std::uint64_t>(i), world::kStreamNeighborNoise);
+  pending_.resize(n);
+  scratch_.resize(n);
+  for (auto& s : scratch_) s.reserve(64);
+  goals_reached_.assign(n, 0);
+  in_obstacle_contact_.assign(n, 0);
+  nonfinite_.assign(n, 0);
+  lattice_spacing_m_ = sc.output.lattice_spacing_m > 0.0 ? sc.output.lattice_spacing_m
+                                                         : swarm::pair_equilibrium_spacing_m(sc.swarm.agent.model);
+  summary_.min_uav_distance_m = std::numeric_limits<double>::infinity();
+  summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
+  summary_.lattice_spacing_m = lattice_spacing_m_;
+}
+
+void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick) {
+  const double t = state_.t_s;
+  for (int i = begin; i < end; ++i) {
+    agent::SensorFrame& frame = frames_[i];
+    frame.clear_outputs();
+    frame.t_s = t;
+    // Ideal self-localization at the kinematic level.
+    frame.own.p_W = state_.p_W[i];
+    frame.own.v_W = state_.v_W[i];
+    frame.own.yaw_rad = state_.yaw_rad[i];
+
+    if (neighbor_tick) {
+      auto& measured = scratch_[i];
+      measured.clear();
+      synthesize_neighbors(sc_.neighbors, i, t, state_.p_W, state_.yaw_rad, perception_grid_, neighbor_rng_[i], measured);
+      if (sc_.neighbors.latency_s <= 0.0) {
+        frame.neighbors.assign(measured.begin(), measured.end());
+        frame.neighbors_updated = true;
+      } else {
+        for (const auto& d : measured) pending_[i].push_back({t + sc_.neighbors.latency_s, d});
+      }
+    }
+    if (!pending_[i].empty() && pending_[i].front().deliver_t_s <= t + 1e-9) {
+      auto& q = pending_[i];
+      std::size_t k = 0;
+      for (; k < q.size() && q[k].deliver_t_s <= t + 1e-9; ++k) frame.neighbors.push_back(q[k].det);
+      q.erase(q.begin(), q.begin() + static_cast<long>(k));
+      frame.neighbors_updated = true;
+    }
+    if (obstacle_tick) {
+      synthesize_obstacles(sc_.obstacles, obstacles_, state_.p_W[i], state_.yaw_rad[i], frame);
+      frame.obstacles_updated = true;
+    }
+
+    agent::Command cmd = agents_[i].step(frame);
+    if (!cmd.v_ref_W.allFinite() || !std::isfinite(cmd.yaw_ref_rad)) {
+      // A numerical fault in the onboard software: hover, and count it.
+      ++nonfinite_[i];
+      cmd.v_ref_W.setZero();
+      cmd.yaw_ref_rad = state_.yaw_rad[i];
+    }
+    commands_[i] = cmd;
+  }
+}
+
+void Simulator::fly(int begin, int end) {
+  // Kinematic flight: first-order velocity tracking with acceleration and speed limits.
+  const FlightParams& f = sc_.flight;
+  const double dt = sc_.dt_s;
+  for (int i = begin; i < end; ++i) {
+    Vec3& v = state_.v_W[i];
+    Vec3& p = state_.p_W[i];
+    Vec3 a = (commands_[i].v_ref_W - v) / f.time_constant_s;
+    const double a_norm = a.norm();
+    if (a_norm > f.max_accel_mps2) a *= f.max_accel_mps2 / a_norm;
+    v += a * dt;
+    const double speed = v.norm();
+    if (speed > f.max_speed_mps) v *= f.max_speed_mps / speed;
+    p += v * dt;
+    if (p.z() < 0.0) {  // The ground.
+      p.z() = 0.0;
+      v.z() = std::max(0.0, v.z());
+    }
+    state_.yaw_rad[i] = commands_[i].yaw_ref_rad;
+  }
+}
+
+void Simulator::check_contacts() {
+  const int n = sc_.swarm.count;
+  const double contact_m = 2.0 * sc_.swarm.body_radius_m;
+  const auto& p = state_.p_W;
+  contact_grid_.build(p, std::max(kCloseRange_m, contact_m));
+  uav_contacts_next_.clear();
+  for (int i = 0; i < n; ++i) {
+    contact_grid_.for_each_within(p[i], std::max(kCloseRange_m, contact_m), [&](int j) {
+      if (j <= i) return;
+      const double d = (p[i] - p[j]).norm();
+      summary_.min_uav_distance_m = std::min(summary_.min_uav_distance_m, d);
+      if (d < contact_m) uav_contacts_next_.push_back(pair_key(i, j));
+    });
+    const double d_obs = obstacles_.nearest_distance(p[i]);
+    summary_.min_obstacle_distance_m = std::min(summary_.min_obstacle_distance_m, d_obs);
+    const bool in_contact = d_obs < sc_.swarm.body_radius_m;
+    if (in_contact && !in_obstacle_contact_[i]) ++summary_.collisions_uav_obstacle;
+    in_obstacle_contact_[i] = in_contact;
+  }
+  std::sort(uav_contacts_next_.begin(), uav_contacts_next_.end());
+  for (std::uint64_t key : uav_contacts_next_)
+    if (!std::binary_search(uav_contacts_.begin(), uav_contacts_.end(), key)) ++summary_.collisions_uav_uav;
+  std::swap(uav_contacts_, uav_contacts_next_);
+
+  // Goal progress, from the truth.
+  const auto& goals = sc_.swarm.goals_W;
+  for (int i = 0; i < n; ++i) {
+    int& k = goals_reached_[i];
+    if (k < static_cast<int>(goals.size()) && (p[i] - goals[k]).norm() <= sc_.swarm.goal_radius_m) ++k;
+  }
+}
+
+void Simulator::step() {
+  const bool neighbor_tick = state_.tick % neighbor_period_ticks_ == 0;
+  const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
+  if (neighbor_tick) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
+  const int n = sc_.swarm.count;
+  pool_.parallel_for(n, [&](int b, int e) { sense_and_decide(b, e, neighbor_tick, obstacle_tick); });
+  pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
+  ++state_.tick;
+  state_.t_s = static_cast<double>(state_.tick) * sc_.dt_s;
+  check_contacts();
+}
+
+MetricsRow Simulator::compute_metrics(bool costly) {
+  MetricsRow row;
+  row.t_s = state_.t_s;
+  const auto& p = state_.p_W;
+  const metrics::PairStats ps = metrics::pair_distances(p);
+  row.mean_uav_distance_m = ps.mean_m;
+  row.min_uav_distance_m = ps.min_m;
+  summary_.min_uav_distance_m = std::min(summary_.min_uav_distance_m, ps.min_m);
+  row.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
+  for (const Vec3& q : p) row.min_obstacle_distance_m = std::min(row.min_obstacle_distance_m, obstacles_.nearest_distance(q));
+  const double r_n = sc_.swarm.agent.model.neighbor_radius_m;
+  metric_grid_.build(p, std::max(r_n, 1.2 * lattice_spacing_m_));
+  row.order = metrics::order(p, state_.v_W, r_n, metric_grid_);
+  row.deviation_energy = metrics::deviation_energy(p, lattice_spacing_m_, metric_grid_);
+  if (costly) {
+    const int comps = metrics::components(p, r_n, metric_grid_);
+    row.union_value = metrics::union_metric(static_cast<int>(p.size()), comps);
+    row.connectivity = metrics::connectivity(p, r_n, metric_grid_, comps);
+  }
+  long reached = 0;
+  for (int k : goals_reached_) reached += k;
+  const double total = static_cast<double>(sc_.swarm.count) * static_cast<double>(sc_.swarm.goals_W.size());
+  row.goal_reached_fraction = total > 0 ? static_cast<double>(reached) / total : 1.0;
+  return row;
+}
+
+RunSummary Simulator::run(RunObserver* obs) {
+  const long total_ticks = std::lround(sc_.duration_s / sc_.dt_s);
+  const long metrics_period = period_ticks(sc_.output.metrics_rate_hz, sc_.dt_s);
+  const long costly_period = period_ticks(sc_.output.connectivity_rate_hz, sc_.dt_s);
+  const long trajectory_period = period_ticks(sc_.output.trajectory_rate_hz, sc_.dt_s);
+  const long progress_period = std::max(1L, total_ticks / 200);
+  const std::size_t n_goals = sc_.swarm.goals_W.size();
+  double order_sum = 0.0, energy_sum = 0.0, mean_sum = 0.0;
+  long samples = 0;
+  for (;;) {
+    const long k = state_.tick;
+    if (k % trajectory_period == 0 && obs) obs->on_trajectory(state_);
+    if (k % metrics_period == 0) {
+      const MetricsRow row = compute_metrics(k % costly_period == 0);
+      order_sum += row.order;
+      energy_sum += row.deviation_energy;
+      mean_sum += row.mean_uav_distance_m;
+      ++samples;
+      if (obs) obs->on_metrics(row);
+    }
+    if (n_goals > 0 && !summary_.time_to_goal_s &&
+        std::all_of(goals_reached_.begin(), goals_reached_.end(), [&](int g) { return g == static_cast<int>(n_goals); }))
+      summary_.time_to_goal_s = state_.t_s;
+    if (k >= total_ticks) break;
+    if (obs && k % progress_period == 0) obs->on_progress(static_cast<double>(k) / static_cast<double>(total_ticks));
+    step();
+  }
+  if (obs) obs->on_progress(1.0);
+  summary_.sim_time_s = state_.t_s;
+  summary_.order = samples ? order_sum / samples : 0.0;
+  summary_.deviation_energy = samples ? energy_sum / samples : 0.0;
+  summary_.mean_uav_distance_m = samples ? mean_sum / samples : 0.0;
+  long reached = 0;
+  for (int g : goals_reached_) reached += g;
+  summary_.goal_reached_fraction =
+      n_goals ? static_cast<double>(reached) / (static_cast<double>(sc_.swarm.count) * static_cast<double>(n_goals)) : 1.0;
+  for (int c : nonfinite_) summary_.numerical_warnings += c;
+  return summary_;
+}
+
+}  // namespace uvswarm::sim

@@ -1,0 +1,108 @@
+// The simulator: truth state, the multi-rate schedule, sensor synthesis, the kinematic flight
+// level, metrics. `Simulator` holds the immutable Scenario and the mutable SimState apart.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/sim/grid.hpp"
+#include "uvswarm/sim/perception.hpp"
+#include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/sim/thread_pool.hpp"
+
+namespace uvswarm::sim {
+
+/// Truth of every UAV, structure of arrays (index = agent id).
+struct SimState {
+  double t_s = 0.0;             ///< Simulated time, s.
+  long tick = 0;                ///< Base ticks done.
+  std::vector<Vec3> p_W;        ///< Positions, m.
+  std::vector<Vec3> v_W;        ///< Velocities, m/s.
+  std::vector<double> yaw_rad;  ///< Headings, rad.
+};
+
+/// One row of metrics.csv.
+struct MetricsRow {
+  double t_s = 0.0;
+  double mean_uav_distance_m = 0.0;    ///< Mean over all pairs, m.
+  double min_uav_distance_m = 0.0;     ///< Minimum over all pairs, m.
+  double min_obstacle_distance_m = 0.0;///< Minimum over UAVs of the distance to an obstacle solid, m.
+  double deviation_energy = 0.0;       ///< Normalized alpha-lattice deviation energy.
+  double order = 0.0;                  ///< SwarmLab order.
+  std::optional<double> union_value;   ///< SwarmLab union (at the connectivity rate).
+  std::optional<double> connectivity;  ///< lambda_2 / N (at the connectivity rate).
+  double goal_reached_fraction = 0.0;  ///< Fraction of (UAV, goal) pairs reached so far.
+};
+
+/// What a finished run reports (summary.json).
+struct RunSummary {
+  int collisions_uav_uav = 0;        ///< Times a pair came closer than 2 body radii (a contact counts once).
+  int collisions_uav_obstacle = 0;   ///< Times a UAV came closer than its body radius to an obstacle.
+  double min_uav_distance_m = 0.0;   ///< Minimum pairwise distance over the run, m.
+  double mean_uav_distance_m = 0.0;  ///< Time average of the mean pairwise distance, m.
+  double min_obstacle_distance_m = 0.0;  ///< Minimum UAV-obstacle distance over the run, m (inf: none).
+  double goal_reached_fraction = 0.0;    ///< Fraction of (UAV, goal) pairs reached.
+  std::optional<double> time_to_goal_s;  ///< When the last UAV reached the last goal.
+  double order = 0.0;                ///< Time average of the order metric.
+  double deviation_energy = 0.0;     ///< Time average of the deviation energy.
+  double lattice_spacing_m = 0.0;    ///< d used by the deviation energy, m.
+  double sim_time_s = 0.0;
+  int numerical_warnings = 0;        ///< Non-finite commands replaced by hover (agent-ticks).
+};
+
+/// Receives outputs as the run goes (the recorder writes files; tests keep rows).
+struct RunObserver {
+  virtual ~RunObserver() = default;
+  virtual void on_trajectory(const SimState&) {}
+  virtual void on_metrics(const MetricsRow&) {}
+  virtual void on_progress(double /*fraction*/) {}
+};
+
+class Simulator {
+ public:
+  /// `threads` >= 1. The scenario must outlive the simulator.
+  Simulator(const Scenario& scenario, int threads);
+
+  /// Runs the whole scenario.
+  RunSummary run(RunObserver* observer = nullptr);
+
+  /// Advances one base tick (exposed for tests).
+  void step();
+
+  const SimState& state() const { return state_; }
+  const agent::Onboard& onboard(int i) const { return agents_[i]; }
+
+ private:
+  void sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick);
+  void fly(int begin, int end);
+  void check_contacts();
+  MetricsRow compute_metrics(bool costly);
+
+  const Scenario& sc_;
+  ThreadPool pool_;
+  ObstacleIndex obstacles_;
+  SimState state_;
+  std::vector<agent::Onboard> agents_;
+  std::vector<agent::SensorFrame> frames_;
+  std::vector<agent::Command> commands_;
+  std::vector<world::Rng> neighbor_rng_;
+  struct Pending { double deliver_t_s; agent::NeighborDetection det; };
+  std::vector<std::vector<Pending>> pending_;   // Detections in flight (latency), per agent.
+  std::vector<std::vector<agent::NeighborDetection>> scratch_;  // Per agent.
+  std::vector<Vec3> p_measured_W_;              // Positions the last neighbor tick measured.
+  UniformGrid perception_grid_, contact_grid_, metric_grid_;
+  long neighbor_period_ticks_, obstacle_period_ticks_;
+
+  // Run bookkeeping.
+  std::vector<int> goals_reached_;              // Per agent: goals of the sequence reached (truth).
+  std::vector<char> in_obstacle_contact_;
+  std::vector<std::uint64_t> uav_contacts_, uav_contacts_next_;  // Sorted pair keys in contact.
+  std::vector<int> nonfinite_;             // Per agent: non-finite commands replaced.
+  RunSummary summary_;
+  double lattice_spacing_m_;
+};
+
+}  // namespace uvswarm::sim

@@ -1,0 +1,114 @@
+#include "uvswarm/swarm/model.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace uvswarm::swarm {
+
+namespace {
+constexpr double kMinDistance_m = 1e-9;  // Below this a relative position has no direction.
+}  // namespace
+
+double kappa(const Vec3& x, double r_m) {
+  const double d = x.norm();
+  if (d <= 0.0) return std::numeric_limits<double>::infinity();
+  return std::max(0.0, 1.0 / std::sqrt(d) - 1.0 / std::sqrt(r_m));
+}
+
+Vec3 neighbor_velocity(const Vec3& x_now_m, const Vec3& x_prev_m, double dt_s, const Vec3& v_own_prev_mps,
+                       NeighborVelocity reading) {
+  const Vec3 finite_difference = (x_now_m - x_prev_m) / dt_s;
+  return reading == NeighborVelocity::kPrinted ? Vec3(finite_difference - v_own_prev_mps)
+                                               : Vec3(finite_difference + v_own_prev_mps);
+}
+
+VirtualParticle circle_particle(const Vec3& c_m, double radius_m, const Vec3& v_i_mps) {
+  const double dist = c_m.norm();
+  const Vec3 mu = c_m / dist;
+  const double ratio = radius_m / dist;
+  return {(1.0 - ratio) * c_m, ratio * (v_i_mps - mu * mu.dot(v_i_mps))};
+}
+
+VirtualParticle line_particle(const Vec3& n, const Vec3& p_hat_m, const Vec3& v_i_mps) {
+  // P = I - n n^T projects onto the line's plane; (I - P) p = n n^T p.
+  const Vec3 x = n * n.dot(p_hat_m);
+  const Vec3 v = (v_i_mps - n * n.dot(v_i_mps)) / p_hat_m.norm();
+  return {x, v};
+}
+
+VirtualParticle line_particle(const Vec3& n, std::span<const Vec3> points_m, const Vec3& v_i_mps) {
+  const Vec3* nearest = &points_m.front();
+  for (const Vec3& q : points_m)
+    if (q.squaredNorm() < nearest->squaredNorm()) nearest = &q;
+  return line_particle(n, *nearest, v_i_mps);
+}
+
+Vec3 boids_force(std::span<const Neighbor> neighbors, const ModelParams& p) {
+  Vec3 mean_terms = Vec3::Zero(), separation = Vec3::Zero();
+  int count = 0;
+  for (const Neighbor& nb : neighbors) {
+    const double d = nb.x_m.norm();
+    // A coincident neighbor gives no direction to separate along: skip it (kappa is infinite).
+    if (d >= p.neighbor_radius_m || d < kMinDistance_m) continue;
+    mean_terms += p.cohesion_weight * nb.x_m + p.alignment_weight * nb.v_mps / p.rate_hz;
+    separation -= p.separation_weight * kappa(nb.x_m, p.neighbor_radius_m) * nb.x_m;
+    ++count;
+  }
+  if (count == 0) return Vec3::Zero();
+  if (p.separation_aggregation == SeparationAggregation::kSum) return mean_terms / count + separation;
+  return (mean_terms + separation) / count;
+}
+
+Vec3 obstacle_force(std::span<const VirtualParticle> particles, const ModelParams& p) {
+  Vec3 sum = Vec3::Zero();
+  int count = 0;
+  const VirtualParticle* nearest = nullptr;
+  for (const VirtualParticle& vp : particles) {
+    const double d = vp.x_m.norm();
+    if (d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
+    if (p.obstacle_aggregation == ObstacleAggregation::kNearest) {
+      if (nearest == nullptr || vp.x_m.squaredNorm() < nearest->x_m.squaredNorm()) nearest = &vp;
+      continue;
+    }
+    sum += p.obstacle_velocity_weight * vp.v_mps / p.rate_hz -
+           p.obstacle_weight * kappa(vp.x_m, p.obstacle_radius_m) * vp.x_m;
+    ++count;
+  }
+  switch (p.obstacle_aggregation) {
+    case ObstacleAggregation::kMean: return count > 0 ? Vec3(sum / count) : Vec3::Zero();
+    case ObstacleAggregation::kSum: return sum;
+    case ObstacleAggregation::kNearest:
+      if (nearest == nullptr) return Vec3::Zero();
+      return p.obstacle_velocity_weight * nearest->v_mps / p.rate_hz -
+             p.obstacle_weight * kappa(nearest->x_m, p.obstacle_radius_m) * nearest->x_m;
+  }
+  return sum;
+}
+
+Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p) {
+  const double dist = goal_m.norm();
+  if (dist <= 0.0) return Vec3::Zero();
+  double speed = p.goal.speed_mps;
+  if (p.goal.slow_radius_m > 0.0 && dist < p.goal.slow_radius_m) speed *= dist / p.goal.slow_radius_m;
+  return speed * goal_m / dist;
+}
+
+Vec3 swarming_velocity(const Vec3& f, const ModelParams& p) {
+  const double norm = f.norm();
+  if (!(norm > 0.0)) return Vec3::Zero();
+  return std::min(p.max_speed_mps, p.rate_hz * norm) * f / norm;
+}
+
+StepOutput step(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> obstacles,
+                const Vec3& goal_m, bool has_goal, const ModelParams& p) {
+  StepOutput out;
+  out.f_b = boids_force(neighbors, p);
+  out.f_n = obstacle_force(obstacles, p);
+  if (has_goal) out.f_n += p.goal_weight * goal_velocity(goal_m, p) / p.rate_hz;
+  out.f = out.f_b + out.f_n;
+  out.v_mps = swarming_velocity(out.f, p);
+  out.r_d_m = out.v_mps / p.rate_hz;
+  return out;
+}
+
+}  // namespace uvswarm::swarm

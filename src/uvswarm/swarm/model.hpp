@@ -1,0 +1,76 @@
+// The swarming model as pure functions of one agent's observations (paper eqs. (2)-(13)).
+//
+// Every vector is expressed in the observing agent i's heading frame H (origin at i, z up,
+// x along i's heading); positions are relative to i, velocities are *not* relative (they are
+// the velocity of the thing observed, expressed in H), except where stated.
+#pragma once
+
+#include <span>
+
+#include "uvswarm/geometry/types.hpp"
+#include "uvswarm/swarm/params.hpp"
+
+namespace uvswarm::swarm {
+
+using geometry::Vec3;
+
+/// kappa(x, r) = max(0, 1/sqrt(|x|) - 1/sqrt(r)) (eq. (4)); +inf at |x| = 0.
+double kappa(const Vec3& x, double r_m);
+
+/// One detected neighbor j as agent i sees it.
+struct Neighbor {
+  Vec3 x_m;    ///< x_ij: position of j relative to i, in H_i, m.
+  Vec3 v_mps;  ///< v_ij: velocity term of eq. (3), in H_i, m/s (see `neighbor_velocity`).
+};
+
+/// A virtual swarm particle standing for an obstacle (eqs. (10)-(13)).
+struct VirtualParticle {
+  Vec3 x_m;    ///< x_iv: position relative to i, in H_i, m.
+  Vec3 v_mps;  ///< v_iv: velocity of the particle, in H_i, m/s.
+};
+
+/// v_ij of eq. (2) from two successive relative positions taken `dt_s` apart and i's own
+/// velocity v_i[k-1] (in H_i). Precondition: dt_s > 0.
+Vec3 neighbor_velocity(const Vec3& x_now_m, const Vec3& x_prev_m, double dt_s, const Vec3& v_own_prev_mps,
+                       NeighborVelocity reading);
+
+/// Virtual particle of a circular obstacle with centre `c_m` (in H_i; the cross-section at i's
+/// altitude, so c_m.z() = 0 for a vertical trunk) and radius `radius_m`, for own velocity `v_i_mps`
+/// (eqs. (10)-(11)). Precondition: |c_m| > 0.
+VirtualParticle circle_particle(const Vec3& c_m, double radius_m, const Vec3& v_i_mps);
+
+/// Virtual particle of a line obstacle with unit normal `n` and nearest observed point `p_hat_m`
+/// (eqs. (12)-(13)); the 1/|p_hat| factor is kept as printed. Precondition: |p_hat_m| > 0.
+VirtualParticle line_particle(const Vec3& n, const Vec3& p_hat_m, const Vec3& v_i_mps);
+
+/// Virtual particle of a line given by an observed point set `points_m` (eq. (13): p_hat is the
+/// point of the set nearest to i). Precondition: `points_m` not empty.
+VirtualParticle line_particle(const Vec3& n, std::span<const Vec3> points_m, const Vec3& v_i_mps);
+
+/// f_b of eq. (3): Boids cohesion, alignment and separation over the neighbors inside R_n
+/// (0 when there are none).
+Vec3 boids_force(std::span<const Neighbor> neighbors, const ModelParams& p);
+
+/// The obstacle part of f_n (eq. (5) without the goal term), over the particles inside R_o.
+Vec3 obstacle_force(std::span<const VirtualParticle> particles, const ModelParams& p);
+
+/// Goal attraction v_n for a goal at `goal_m` relative to i (in H_i), m/s.
+Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p);
+
+/// Swarming velocity of eqs. (6)-(7): gamma(f) f/|f|, gamma(f) = min(v_m, lambda |f|); 0 for f = 0.
+Vec3 swarming_velocity(const Vec3& f, const ModelParams& p);
+
+/// Everything one step of the model produces.
+struct StepOutput {
+  Vec3 f_b;       ///< Boids force (eq. (3)), m.
+  Vec3 f_n;       ///< Navigation force (eq. (5)), m.
+  Vec3 f;         ///< Steering force f = f_b + f_n, m.
+  Vec3 v_mps;     ///< Swarming velocity v_i (eq. (6)), in H_i, m/s.
+  Vec3 r_d_m;     ///< Position setpoint increment r_d = v_i/lambda (eq. (8)), in H_i, m.
+};
+
+/// One step of the whole model. `has_goal` false drops the goal term.
+StepOutput step(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> obstacles,
+                const Vec3& goal_m, bool has_goal, const ModelParams& p);
+
+}  // namespace uvswarm::swarm

@@ -1,0 +1,77 @@
+// Parameters of the bio-inspired swarming model (paper, section "Swarming Intelligence",
+// eqs. (2)-(13)), with the weights and the goal law REFERENCE §1 calls for.
+//
+// The printed model is one setting away: `ModelParams::printed()` sets every weight to 1,
+// the printed sign of eq. (2), the 1/|O| mean over obstacles and a constant-speed goal law.
+#pragma once
+
+#include <string_view>
+
+namespace uvswarm::swarm {
+
+/// How v_ij of eq. (2) is read.
+enum class NeighborVelocity {
+  /// v_ij = (x_ij[k] - x_ij[k-1])/dt + v_i[k-1]: the neighbor's own velocity, expressed in
+  /// i's heading frame. The default: it is what eq. (11) does for virtual particles.
+  kNeighbor,
+  /// v_ij = (x_ij[k] - x_ij[k-1])/dt - v_i[k-1], as printed: v_j - 2 v_i. Oscillates.
+  kPrinted,
+};
+
+/// How the separation terms -kappa(x_ij, R_n) x_ij of eq. (3) are combined.
+enum class SeparationAggregation {
+  kMean,  ///< Inside the 1/|N| mean, as printed: with many neighbors a near one is diluted.
+  kSum,   ///< Summed outside the mean: each near neighbor pushes whole, however many there are.
+};
+
+/// How the per-obstacle terms of eq. (5) are combined.
+enum class ObstacleAggregation {
+  kMean,     ///< (1/|O|) sum over O, as printed: a near trunk is diluted by far ones.
+  kSum,      ///< sum over O.
+  kNearest,  ///< only the nearest virtual particle.
+};
+
+/// Goal attraction v_n of eq. (5): the paper only says "a simple attraction force".
+/// v_n = goal_speed * unit(goal - p) * min(1, |goal - p| / goal_slow_radius).
+struct GoalLaw {
+  double speed_mps = 2.0;      ///< Speed of the attraction far from the goal, m/s (>= 0).
+  double slow_radius_m = 0.0;  ///< Inside this distance the attraction falls linearly to 0, m (>= 0; 0: never slows).
+};
+
+struct ModelParams {
+  double neighbor_radius_m = 8.0;  ///< R_n: observation radius; neighbors beyond it are ignored, m (> 0).
+  double obstacle_radius_m = 5.0;  ///< R_o: obstacle detection radius, m (> 0).
+  double rate_hz = 10.0;           ///< lambda: rate of direct localization and of the model, Hz (> 0).
+  double max_speed_mps = 2.0;      ///< v_m: bound of the swarming velocity, m/s (> 0).
+
+  double cohesion_weight = 1.0;    ///< Weight of x_ij in eq. (3) (dimensionless, >= 0).
+  double alignment_weight = 1.0;   ///< Weight of v_ij/lambda in eq. (3) (>= 0).
+  double separation_weight = 1.0;  ///< Weight w_s of -kappa(x_ij, R_n) x_ij in eq. (3) (>= 0).
+  double obstacle_weight = 1.0;    ///< Weight of -kappa(x_iv, R_o) x_iv in eq. (5) (>= 0).
+  double obstacle_velocity_weight = 1.0;  ///< Weight of v_iv/lambda in eq. (5) (>= 0).
+  double goal_weight = 1.0;        ///< Weight of v_n/lambda in eq. (5) (>= 0).
+
+  NeighborVelocity neighbor_velocity = NeighborVelocity::kNeighbor;  ///< Reading of eq. (2).
+  SeparationAggregation separation_aggregation = SeparationAggregation::kMean;  ///< Combination in eq. (3).
+  ObstacleAggregation obstacle_aggregation = ObstacleAggregation::kMean;  ///< Combination in eq. (5).
+  GoalLaw goal;  ///< v_n.
+
+  /// The model exactly as printed: unit weights, printed eq. (2), 1/|O| mean, v_n = v_m toward the goal.
+  static ModelParams printed();
+  /// The project's defaults, tuned by sweeps for safe passage (docs/swarm_model.md).
+  static ModelParams tuned();
+};
+
+/// Pair equilibrium spacing d* of two agents under cohesion and separation alone:
+/// w_c = w_s kappa(d*, R_n), i.e. d* = 1 / (w_c/w_s + 1/sqrt(R_n))^2, m.
+double pair_equilibrium_spacing_m(const ModelParams& p);
+
+/// The separation weight that puts the pair equilibrium at `spacing_m` (0 < spacing_m < R_n):
+/// w_s = w_c / (1/sqrt(d) - 1/sqrt(R_n)).
+double separation_weight_for_spacing(double spacing_m, double neighbor_radius_m, double cohesion_weight);
+
+std::string_view to_string(NeighborVelocity v);
+std::string_view to_string(ObstacleAggregation a);
+std::string_view to_string(SeparationAggregation a);
+
+}  // namespace uvswarm::swarm

@@ -1,0 +1,39 @@
+#include "uvswarm/world/world.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "uvswarm/world/random.hpp"
+
+namespace uvswarm::world {
+
+double nearest_obstacle_distance(const World& w, const Vec3& p_W) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : w.cylinders) best = std::min(best, geometry::solid_distance(c, p_W));
+  for (const auto& wall : w.walls) best = std::min(best, geometry::solid_distance(wall, p_W));
+  return best;
+}
+
+Forest generate_forest(const ForestSpec& spec, std::uint64_t seed) {
+  Forest forest;
+  const Vec2 size = spec.max_W - spec.min_W;
+  forest.requested = static_cast<int>(std::lround(spec.density_per_m2 * size.x() * size.y()));
+  Rng rng(seed, 0, kStreamForest);
+  // Dart throwing: a fixed attempt budget per requested trunk keeps the run time bounded and
+  // the result a pure function of (spec, seed).
+  const int attempts = 200 * std::max(1, forest.requested);
+  const double spacing2 = spec.min_spacing_m * spec.min_spacing_m;
+  for (int a = 0; a < attempts && static_cast<int>(forest.trunks.size()) < forest.requested; ++a) {
+    const Vec2 c{spec.min_W.x() + rng.uniform() * size.x(), spec.min_W.y() + rng.uniform() * size.y()};
+    const double r = spec.radius_min_m + rng.uniform() * (spec.radius_max_m - spec.radius_min_m);
+    bool ok = true;
+    for (const KeepOut& k : spec.keep_out)
+      if ((c - k.center_W).norm() < k.radius_m + r) { ok = false; break; }
+    for (std::size_t i = 0; ok && i < forest.trunks.size(); ++i)
+      if ((c - forest.trunks[i].center_W).squaredNorm() < spacing2) ok = false;
+    if (ok) forest.trunks.push_back({c, r, spec.height_m});
+  }
+  return forest;
+}
+
+}  // namespace uvswarm::world
