@@ -10,10 +10,10 @@ world:
     min_spacing: 4.0
     radius_min: 0.1
     radius_max: 0.25
-    height: 6.0       # artificial obstacles, taller than the flight altitude
+    height: 10.0      # artificial obstacles, well above the flight altitude
 swarm:
   count: 3
-  start: {center: [12.8, 7.0, 3.0], radii: [2.5, 2.5, 0.5], min_spacing: 2.5}
+  start: {center: [12.8, 7.0, 3.0], radii: [3.0, 3.0, 1.0], min_spacing: 3.0}
   goal: [-50.0, 25.0, 3.0]
 perception:
   neighbors: {model: ideal}

@@ -13,7 +13,7 @@ world:
     height: 20.0
 swarm:
   count: 9
-  start: {center: [-15.5, 0.0, 5.0], radii: [4.0, 9.0, 2.0], min_spacing: 2.5}
+  start: {center: [-15.5, 0.0, 5.0], radii: [4.0, 9.0, 2.0], min_spacing: 3.0}
   goal: [20.0, 0.0, 5.0]
 perception:
   neighbors: {model: ideal}

@@ -3,12 +3,12 @@ name: narrow_passage_5
 duration: 90          # s
 seed: 1
 world:
-  walls:              # Two walls at x = 20 m leaving a 4 m gap between their surfaces.
-    - {from: [20.0, -22.25], to: [20.0, -2.25], thickness: 0.5, height: 20.0}
-    - {from: [20.0, 2.25], to: [20.0, 22.25], thickness: 0.5, height: 20.0}
+  walls:              # Two 10 m walls at x = 20 m leaving a 4 m gap between their surfaces.
+    - {from: [20.0, -12.25], to: [20.0, -2.25], thickness: 0.5, height: 20.0}
+    - {from: [20.0, 2.25], to: [20.0, 12.25], thickness: 0.5, height: 20.0}
 swarm:
   count: 5
-  start: {center: [6.0, 3.0, 5.0], radii: [3.0, 3.0, 1.5], min_spacing: 2.5}
+  start: {center: [6.0, 3.0, 5.0], radii: [4.5, 4.5, 1.5], min_spacing: 3.0}
   goal: [30.0, 0.0, 5.0]
 perception:
   neighbors: {model: ideal}

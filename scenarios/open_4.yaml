@@ -5,7 +5,7 @@ duration: 180         # s
 seed: 1
 swarm:
   count: 4
-  start: {center: [0.0, 0.0, 5.0], radii: [2.5, 2.5, 0.5], min_spacing: 2.5}
+  start: {center: [0.0, 0.0, 5.0], radii: [3.5, 3.5, 1.5], min_spacing: 3.0}
   goals:
     - [30.0, 0.0, 5.0]
     - [30.0, 30.0, 6.0]

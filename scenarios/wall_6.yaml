@@ -7,7 +7,7 @@ world:
     - {from: [0.0, -5.0], to: [0.0, 5.0], thickness: 0.5, height: 20.0}
 swarm:
   count: 6
-  start: {center: [-8.0, 0.0, 5.0], radii: [3.0, 3.0, 1.5], min_spacing: 2.5}
+  start: {center: [-8.0, 0.0, 5.0], radii: [5.0, 5.0, 1.5], min_spacing: 3.0}
   goal: [15.0, 0.0, 7.0]
 perception:
   neighbors: {model: ideal}

@@ -86,7 +86,7 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
               num("deviation_energy").c_str());
   std::printf("  %.1f s simulated in %.2f s: %.1fx real time\n", j["sim_time_s"].get<double>(),
               j["wall_time_s"].get<double>(), j["realtime_factor"].is_null() ? 0.0 : j["realtime_factor"].get<double>());
-  std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv)\n", dir.c_str());
+  std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv, world.json)\n", dir.c_str());
 }
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
@@ -101,6 +101,7 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
   bar.finish();
   recorder.close();
   write_text(dir.path() + "/summary.json", summary.dump(2) + "\n");
+  write_text(dir.path() + "/world.json", sim::world_json(s).dump(1) + "\n");
   dir.commit();
   if (!quiet) print_summary(summary, out);
   return kExitOk;

@@ -72,23 +72,54 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).
   particles_.clear();
-  for (const ObstacleCircle& c : circles_)
-    if (c.c_H.norm() > c.radius_m) particles_.push_back(swarm::circle_particle(c.c_H, c.radius_m, v_i_H));
-  for (const ObstacleLine& l : lines_)
-    if (l.p_nearest_H.norm() > 0.0) particles_.push_back(swarm::line_particle(l.n_H, l.p_nearest_H, v_i_H));
+  // Obstacles are inflated by our own radius (the model's UAVs are points). Nearer than that, the
+  // particle is held kMinClearance_m away so it still pushes us out along the right direction.
+  constexpr double kMinClearance_m = 0.05;
+  const double margin = config_.obstacle_margin_m;
+  for (const ObstacleCircle& c : circles_) {
+    const double dist = c.c_H.norm();
+    if (dist <= 1e-9) continue;
+    const double r = std::min(c.radius_m + margin, dist - kMinClearance_m);
+    if (r > 0.0) particles_.push_back(swarm::circle_particle(c.c_H, r, v_i_H));
+  }
+  for (const ObstacleLine& l : lines_) {
+    const double along = l.n_H.dot(-l.p_nearest_H);  // Distance to the line along its normal.
+    const Vec3 shift = l.n_H * std::min(margin, std::max(0.0, along - kMinClearance_m));
+    const Vec3 p = l.p_nearest_H + shift;
+    if (p.norm() > 0.0) particles_.push_back(swarm::line_particle(l.n_H, p, v_i_H));
+  }
 
   // Goal sequence: advance when the current goal is within the goal radius.
   const auto& goals = config_.goals_W;
   Vec3 goal_H = Vec3::Zero();
   if (!goals.empty()) {
     if ((goals[goal_index_] - own.p_W).norm() <= config_.goal_radius_m) {
-      if (goal_index_ + 1 < static_cast<int>(goals.size())) ++goal_index_;
-      else final_reached_ = true;
+      if (goal_entered_t_s_ < 0.0) goal_entered_t_s_ = frame.t_s;
+      if (goal_index_ + 1 == static_cast<int>(goals.size())) {
+        final_reached_ = true;
+      } else if (frame.t_s - goal_entered_t_s_ >= config_.goal_dwell_s) {
+        ++goal_index_;
+        goal_entered_t_s_ = -1.0;
+      }
+    } else {
+      goal_entered_t_s_ = -1.0;
     }
     goal_H = unrotate_yaw(own.yaw_rad, goals[goal_index_] - own.p_W);
   }
 
-  trace_.out = swarm::step(neighbors_, particles_, goal_H, !goals.empty(), config_.model);
+  // The side to circulate obstacles on is chosen from the goal as seen from the centroid of us and
+  // our neighbors, so that neighbors agree without talking.
+  Vec3 centroid_H = Vec3::Zero();
+  int group = 1;
+  for (const swarm::Neighbor& nb : neighbors_)
+    if (nb.x_m.norm() < config_.model.neighbor_radius_m) {
+      centroid_H += nb.x_m;
+      ++group;
+    }
+  centroid_H /= group;
+  circulation_sign_ =
+      swarm::circulation_side(circulation_sign_, particles_, goal_H - centroid_H, !goals.empty(), config_.model);
+  trace_.out = swarm::step(neighbors_, particles_, goal_H, !goals.empty(), config_.model, circulation_sign_);
   trace_.neighbors = static_cast<int>(neighbors_.size());
   trace_.obstacles = static_cast<int>(particles_.size());
 

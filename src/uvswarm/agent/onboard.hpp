@@ -19,7 +19,11 @@ struct AgentConfig {
   swarm::ModelParams model;        ///< The swarming model.
   std::vector<Vec3> goals_W;       ///< Goal sequence in the odometry frame (may be empty), m.
   double goal_radius_m = 3.0;      ///< A goal counts as reached within this distance, m (> 0).
+  double goal_dwell_s = 3.0;       ///< Time spent within goal_radius_m before moving on to the next goal, s (>= 0):
+                                   ///< the UAVs behind get there too before the first one leaves.
   TrackerParams tracker;           ///< Neighbor tracking.
+  double obstacle_margin_m = 0.0;  ///< Obstacles are inflated by this much (the UAV's own radius) before
+                                   ///< they become virtual particles, m (>= 0).
   double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
   double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
 };
@@ -60,7 +64,9 @@ class Onboard {
   std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
+  int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).
   int goal_index_ = 0;
+  double goal_entered_t_s_ = -1.0;  // When we entered the current goal's radius (-1: outside).
   bool final_reached_ = false;
   Command command_;
   ModelTrace trace_;

@@ -77,17 +77,17 @@ void synthesize_neighbors(const NeighborPerception& cfg, int i, double t_s, cons
 }
 
 void synthesize_obstacles(const ObstaclePerception& cfg, const ObstacleIndex& index, const Vec3& p, double yaw,
-                          agent::SensorFrame& frame) {
+                          double clearance_m, agent::SensorFrame& frame) {
   const world::World& w = index.world();
   for (int id : index.candidates(p)) {
     if (id >= 0) {
       const auto& c = w.cylinders[id];
-      if (p.z() > c.height_m || geometry::surface_distance(c, p.head<2>()) > cfg.range_m) continue;
+      if (p.z() > c.height_m + clearance_m || geometry::surface_distance(c, p.head<2>()) > cfg.range_m) continue;
       const Vec3 rel(c.center_W.x() - p.x(), c.center_W.y() - p.y(), 0.0);
       frame.circles.push_back({unrotate_yaw(yaw, rel), c.radius_m});
     } else {
       const auto& wall = w.walls[-1 - id];
-      if (p.z() > wall.height_m) continue;
+      if (p.z() > wall.height_m + clearance_m) continue;
       const Eigen::Vector2d q = geometry::closest_point_on_segment(wall.a_W, wall.b_W, p.head<2>());
       const Eigen::Vector2d away = p.head<2>() - q;
       const double dist = away.norm();

@@ -40,8 +40,9 @@ void synthesize_neighbors(const NeighborPerception& cfg, int observer, double t_
                           const UniformGrid& grid, world::Rng& rng, std::vector<agent::NeighborDetection>& out);
 
 /// Obstacles within range of a UAV at p_W with heading yaw (the `known` level): circles for
-/// cylinders and lines for walls, at the UAV's altitude (those it flies above are not seen).
+/// cylinders and lines for walls, as cross-sections at the UAV's altitude. An obstacle whose top
+/// is lower than `clearance_m` below the UAV is not reported (it is flown over).
 void synthesize_obstacles(const ObstaclePerception& cfg, const ObstacleIndex& index, const Vec3& p_W,
-                          double yaw_rad, agent::SensorFrame& frame);
+                          double yaw_rad, double clearance_m, agent::SensorFrame& frame);
 
 }  // namespace uvswarm::sim

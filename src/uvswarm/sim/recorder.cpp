@@ -93,9 +93,24 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                 {"pair_spacing_m", swarm::pair_equilibrium_spacing_m(m)},
                 {"neighbor_velocity", swarm::to_string(m.neighbor_velocity)},
                 {"separation_aggregation", swarm::to_string(m.separation_aggregation)},
+                {"repulsion_profile", swarm::to_string(m.repulsion_profile)},
                 {"obstacle_aggregation", swarm::to_string(m.obstacle_aggregation)}};
   j["numerical_warnings"] = r.numerical_warnings;
   return j;
+}
+
+nlohmann::ordered_json world_json(const Scenario& s) {
+  using json = nlohmann::ordered_json;
+  json cyl = json::array(), walls = json::array(), starts = json::array(), goals = json::array();
+  for (const auto& c : s.world.cylinders)
+    cyl.push_back({{"center", {c.center_W.x(), c.center_W.y()}}, {"radius", c.radius_m}, {"height", c.height_m}});
+  for (const auto& w : s.world.walls)
+    walls.push_back({{"from", {w.a_W.x(), w.a_W.y()}}, {"to", {w.b_W.x(), w.b_W.y()}}, {"thickness", w.thickness_m},
+                     {"height", w.height_m}});
+  for (const auto& p : s.swarm.start.positions_W) starts.push_back({p.x(), p.y(), p.z()});
+  for (const auto& g : s.swarm.goals_W) goals.push_back({g.x(), g.y(), g.z()});
+  return {{"cylinders", cyl}, {"walls", walls}, {"start_positions", starts}, {"goals", goals},
+          {"goal_radius_m", s.swarm.goal_radius_m}, {"body_radius_m", s.swarm.body_radius_m}};
 }
 
 void flatten_json(const nlohmann::ordered_json& j, const std::string& prefix,

@@ -35,6 +35,9 @@ struct RunInfo {
 /// The summary.json object (every field of DESIGN §5, and more).
 nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, const RunInfo& info);
 
+/// The world and the swarm's start and goals (world.json): what plots and the viewer need.
+nlohmann::ordered_json world_json(const Scenario& s);
+
 /// Flattens nested JSON objects into dotted keys ("collisions.uav_uav"), in document order.
 void flatten_json(const nlohmann::ordered_json& j, const std::string& prefix,
                   std::vector<std::pair<std::string, nlohmann::ordered_json>>& out);

@@ -81,6 +81,11 @@ swarm::ModelParams read_model(std::optional<MapReader> m) {
   if (p.goal.speed_mps == old_max_speed) p.goal.speed_mps = p.max_speed_mps;
   p.cohesion_weight = m->number("cohesion_weight", p.cohesion_weight, 0.0, kInf);
   p.alignment_weight = m->number("alignment_weight", p.alignment_weight, 0.0, kInf);
+  const std::string profile = m->choice("repulsion_profile", std::string(swarm::to_string(p.repulsion_profile)),
+                                        {"printed", "hold_peak", "unit"});
+  p.repulsion_profile = profile == "hold_peak" ? swarm::RepulsionProfile::kHoldPeak
+                         : profile == "unit"    ? swarm::RepulsionProfile::kUnit
+                                                : swarm::RepulsionProfile::kPrinted;
   const auto sep = m->optional_number("separation_weight", 0.0, kInf);
   const auto spacing = m->optional_number("desired_spacing", 0.0, p.neighbor_radius_m, kExclusive);
   if (sep && spacing)
@@ -88,21 +93,25 @@ swarm::ModelParams read_model(std::optional<MapReader> m) {
   if (spacing && *spacing >= p.neighbor_radius_m)
     m->fail("desired_spacing", "'swarm.model.desired_spacing' must be below neighbor_radius");
   if (sep) p.separation_weight = *sep;
-  else if (spacing) p.separation_weight = swarm::separation_weight_for_spacing(*spacing, p.neighbor_radius_m, p.cohesion_weight);
+  else if (spacing) p.separation_weight = swarm::separation_weight_for_spacing(*spacing, p.neighbor_radius_m, p.cohesion_weight, p.repulsion_profile);
   else if (preset == "tuned") {
     // Keep the tuned spacing when R_n or the cohesion weight were changed.
     const double d = swarm::pair_equilibrium_spacing_m(swarm::ModelParams::tuned());
     if (d < p.neighbor_radius_m)
-      p.separation_weight = swarm::separation_weight_for_spacing(d, p.neighbor_radius_m, p.cohesion_weight);
+      p.separation_weight = swarm::separation_weight_for_spacing(d, p.neighbor_radius_m, p.cohesion_weight, p.repulsion_profile);
   }
   p.obstacle_weight = m->number("obstacle_weight", p.obstacle_weight, 0.0, kInf);
   p.obstacle_velocity_weight = m->number("obstacle_velocity_weight", p.obstacle_velocity_weight, 0.0, kInf);
+  p.obstacle_circulation_weight = m->number("obstacle_circulation_weight", p.obstacle_circulation_weight, 0.0, kInf);
   p.goal_weight = m->number("goal_weight", p.goal_weight, 0.0, kInf);
   p.goal.speed_mps = m->number("goal_speed", p.goal.speed_mps, 0.0, kInf);
   p.goal.slow_radius_m = m->number("goal_slow_radius", p.goal.slow_radius_m, 0.0, kInf);
   const std::string nv = m->choice("neighbor_velocity", std::string(swarm::to_string(p.neighbor_velocity)),
                                    {"neighbor", "printed"});
   p.neighbor_velocity = nv == "printed" ? swarm::NeighborVelocity::kPrinted : swarm::NeighborVelocity::kNeighbor;
+  const std::string side = m->choice("circulation_side", std::string(swarm::to_string(p.circulation_side)),
+                                     {"ccw", "goal"});
+  p.circulation_side = side == "goal" ? swarm::CirculationSide::kGoal : swarm::CirculationSide::kCounterClockwise;
   const std::string sep_agg = m->choice(
       "separation_aggregation", std::string(swarm::to_string(p.separation_aggregation)), {"mean", "sum"});
   p.separation_aggregation =
@@ -139,7 +148,9 @@ void read_swarm(MapReader& r, Scenario& s) {
   if (r.has("goal")) sw.goals_W.push_back(r.vec3("goal", {0, 0, 0}));
   else sw.goals_W = r.vec3_list("goals");
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
+  sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
+  sw.agent.obstacle_margin_m = r.number("obstacle_margin", sw.agent.obstacle_margin_m, 0.0, kInf);
   sw.agent.model = read_model(r.map("model"));
   if (auto t = r.map("tracker")) {
     sw.agent.tracker.alpha = t->number("alpha", sw.agent.tracker.alpha, 0.0, 1.0, kExclusive);
@@ -276,6 +287,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     s.swarm.goal_radius_m = 0.525 * d * std::sqrt(static_cast<double>(s.swarm.count)) + 1.0;
   }
   s.swarm.agent.goals_W = s.swarm.goals_W;
+
   s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
   s.swarm.agent.base_rate_hz = 1.0 / s.dt_s;
   s.swarm.agent.own_history_s = s.neighbors.latency_s + 0.5;

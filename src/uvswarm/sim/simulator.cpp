@@ -11,6 +11,7 @@ namespace uvswarm::sim {
 namespace {
 
 constexpr double kCloseRange_m = 3.0;  // Pairs nearer than this are checked every tick.
+constexpr int kMinParallelAgents = 32;  // Below this, a tick runs on the caller's thread.
 
 long period_ticks(double rate_hz, double dt_s) {
   return std::max(1L, std::lround(1.0 / (rate_hz * dt_s)));
@@ -85,7 +86,7 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
       frame.neighbors_updated = true;
     }
     if (obstacle_tick) {
-      synthesize_obstacles(sc_.obstacles, obstacles_, state_.p_W[i], state_.yaw_rad[i], frame);
+      synthesize_obstacles(sc_.obstacles, obstacles_, state_.p_W[i], state_.yaw_rad[i], sc_.swarm.body_radius_m, frame);
       frame.obstacles_updated = true;
     }
 
@@ -159,8 +160,14 @@ void Simulator::step() {
   const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
   if (neighbor_tick) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
   const int n = sc_.swarm.count;
-  pool_.parallel_for(n, [&](int b, int e) { sense_and_decide(b, e, neighbor_tick, obstacle_tick); });
-  pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
+  if (n < kMinParallelAgents) {
+    // Waking workers costs more than a handful of agents.
+    sense_and_decide(0, n, neighbor_tick, obstacle_tick);
+    fly(0, n);
+  } else {
+    pool_.parallel_for(n, [&](int b, int e) { sense_and_decide(b, e, neighbor_tick, obstacle_tick); });
+    pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
+  }
   ++state_.tick;
   state_.t_s = static_cast<double>(state_.tick) * sc_.dt_s;
   check_contacts();

@@ -15,6 +15,15 @@ double kappa(const Vec3& x, double r_m) {
   return std::max(0.0, 1.0 / std::sqrt(d) - 1.0 / std::sqrt(r_m));
 }
 
+Vec3 repulsion(const Vec3& x, double r_m, RepulsionProfile profile) {
+  const double d = x.norm();
+  if (d >= r_m || d < kMinDistance_m) return Vec3::Zero();
+  if (profile == RepulsionProfile::kUnit) return (1.0 / std::sqrt(d) - 1.0 / std::sqrt(r_m)) * (x / d);
+  const double d_eff = profile == RepulsionProfile::kHoldPeak ? std::max(d, 0.25 * r_m) : d;
+  // kappa(d_eff) d_eff along x's direction.
+  return (1.0 / std::sqrt(d_eff) - 1.0 / std::sqrt(r_m)) * d_eff * (x / d);
+}
+
 Vec3 neighbor_velocity(const Vec3& x_now_m, const Vec3& x_prev_m, double dt_s, const Vec3& v_own_prev_mps,
                        NeighborVelocity reading) {
   const Vec3 finite_difference = (x_now_m - x_prev_m) / dt_s;
@@ -51,13 +60,21 @@ Vec3 boids_force(std::span<const Neighbor> neighbors, const ModelParams& p) {
     // A coincident neighbor gives no direction to separate along: skip it (kappa is infinite).
     if (d >= p.neighbor_radius_m || d < kMinDistance_m) continue;
     mean_terms += p.cohesion_weight * nb.x_m + p.alignment_weight * nb.v_mps / p.rate_hz;
-    separation -= p.separation_weight * kappa(nb.x_m, p.neighbor_radius_m) * nb.x_m;
+    separation -= p.separation_weight * repulsion(nb.x_m, p.neighbor_radius_m, p.repulsion_profile);
     ++count;
   }
   if (count == 0) return Vec3::Zero();
   if (p.separation_aggregation == SeparationAggregation::kSum) return mean_terms / count + separation;
   return (mean_terms + separation) / count;
 }
+
+namespace {
+// One virtual particle's term of eq. (5), with the circulation extension.
+Vec3 particle_term(const VirtualParticle& vp, const ModelParams& p) {
+  return p.obstacle_velocity_weight * vp.v_mps / p.rate_hz -
+         p.obstacle_weight * repulsion(vp.x_m, p.obstacle_radius_m, p.repulsion_profile);
+}
+}  // namespace
 
 Vec3 obstacle_force(std::span<const VirtualParticle> particles, const ModelParams& p) {
   Vec3 sum = Vec3::Zero();
@@ -66,23 +83,58 @@ Vec3 obstacle_force(std::span<const VirtualParticle> particles, const ModelParam
   for (const VirtualParticle& vp : particles) {
     const double d = vp.x_m.norm();
     if (d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
-    if (p.obstacle_aggregation == ObstacleAggregation::kNearest) {
-      if (nearest == nullptr || vp.x_m.squaredNorm() < nearest->x_m.squaredNorm()) nearest = &vp;
-      continue;
-    }
-    sum += p.obstacle_velocity_weight * vp.v_mps / p.rate_hz -
-           p.obstacle_weight * kappa(vp.x_m, p.obstacle_radius_m) * vp.x_m;
+    if (nearest == nullptr || d < nearest->x_m.norm()) nearest = &vp;
+    sum += particle_term(vp, p);
     ++count;
   }
   switch (p.obstacle_aggregation) {
     case ObstacleAggregation::kMean: return count > 0 ? Vec3(sum / count) : Vec3::Zero();
     case ObstacleAggregation::kSum: return sum;
-    case ObstacleAggregation::kNearest:
-      if (nearest == nullptr) return Vec3::Zero();
-      return p.obstacle_velocity_weight * nearest->v_mps / p.rate_hz -
-             p.obstacle_weight * kappa(nearest->x_m, p.obstacle_radius_m) * nearest->x_m;
+    case ObstacleAggregation::kNearest: return nearest ? particle_term(*nearest, p) : Vec3::Zero();
   }
   return sum;
+}
+
+Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& goal_force, int sign,
+                       const ModelParams& p) {
+  Vec3 sum = Vec3::Zero();
+  if (sign == 0 || p.obstacle_circulation_weight <= 0.0) return sum;
+  const double peak = repulsion(Vec3(0.25 * p.obstacle_radius_m, 0, 0), p.obstacle_radius_m, RepulsionProfile::kPrinted).norm();
+  for (const VirtualParticle& vp : particles) {
+    const double d = vp.x_m.norm();
+    if (d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
+    const Vec3 toward = vp.x_m / d;
+    const double blocked = goal_force.dot(toward);  // The goal's push into this obstacle.
+    if (blocked <= 0.0) continue;
+    const Vec3 tangent_ccw(toward.y(), -toward.x(), 0.0);  // z x (-toward)
+    const double horizontal = tangent_ccw.norm();
+    if (horizontal < 1e-9) continue;
+    const double proximity = std::min(1.0, repulsion(vp.x_m, p.obstacle_radius_m, p.repulsion_profile).norm() / peak);
+    sum += (sign * p.obstacle_circulation_weight * proximity * blocked / horizontal) * tangent_ccw;
+  }
+  return sum;
+}
+
+int circulation_side(int previous_sign, std::span<const VirtualParticle> particles, const Vec3& goal_m,
+                     bool has_goal, const ModelParams& p) {
+  const VirtualParticle* nearest = nullptr;
+  for (const VirtualParticle& vp : particles) {
+    const double d = vp.x_m.norm();
+    if (d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
+    if (nearest == nullptr || d < nearest->x_m.norm()) nearest = &vp;
+  }
+  if (nearest == nullptr) return 0;
+  if (p.circulation_side == CirculationSide::kCounterClockwise) return 1;
+  if (previous_sign != 0) return previous_sign;
+  // Counter-clockwise tangent of the push away from the nearest particle: z x (-x).
+  const Vec3 toward = nearest->x_m.normalized();
+  const Vec3 tangent_ccw(toward.y(), -toward.x(), 0.0);
+  const double goal_norm = goal_m.norm();
+  if (!has_goal || goal_norm <= 0.0) return 1;
+  // Clockwise only when the goal lies clearly on that side: a tie goes counter-clockwise, so UAVs
+  // meeting an obstacle head on agree.
+  constexpr double kMinSine = 0.25;
+  return tangent_ccw.dot(goal_m) / goal_norm < -kMinSine ? -1 : 1;
 }
 
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p) {
@@ -100,11 +152,14 @@ Vec3 swarming_velocity(const Vec3& f, const ModelParams& p) {
 }
 
 StepOutput step(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> obstacles,
-                const Vec3& goal_m, bool has_goal, const ModelParams& p) {
+                const Vec3& goal_m, bool has_goal, const ModelParams& p, int circulation_sign) {
   StepOutput out;
   out.f_b = boids_force(neighbors, p);
   out.f_n = obstacle_force(obstacles, p);
-  if (has_goal) out.f_n += p.goal_weight * goal_velocity(goal_m, p) / p.rate_hz;
+  if (has_goal) {
+    const Vec3 goal_force = p.goal_weight * goal_velocity(goal_m, p) / p.rate_hz;
+    out.f_n += goal_force + circulation_force(obstacles, goal_force, circulation_sign, p);
+  }
   out.f = out.f_b + out.f_n;
   out.v_mps = swarming_velocity(out.f, p);
   out.r_d_m = out.v_mps / p.rate_hz;

@@ -17,6 +17,10 @@ using geometry::Vec3;
 /// kappa(x, r) = max(0, 1/sqrt(|x|) - 1/sqrt(r)) (eq. (4)); +inf at |x| = 0.
 double kappa(const Vec3& x, double r_m);
 
+/// The repulsion vector kappa(x, r) x of eqs. (3) and (5) (pointing *toward* x; the model
+/// subtracts it), shaped near contact by `profile`. Zero for |x| >= r or |x| = 0.
+Vec3 repulsion(const Vec3& x, double r_m, RepulsionProfile profile);
+
 /// One detected neighbor j as agent i sees it.
 struct Neighbor {
   Vec3 x_m;    ///< x_ij: position of j relative to i, in H_i, m.
@@ -54,6 +58,25 @@ Vec3 boids_force(std::span<const Neighbor> neighbors, const ModelParams& p);
 /// The obstacle part of f_n (eq. (5) without the goal term), over the particles inside R_o.
 Vec3 obstacle_force(std::span<const VirtualParticle> particles, const ModelParams& p);
 
+/// The circulation extension of the navigation rule: for each particle inside R_o, the part of
+/// `goal_force` that pushes into it, turned to the horizontal tangent on side `sign` (+1:
+/// counter-clockwise seen from above, -1: clockwise, 0: none), times the circulation weight and a
+/// proximity factor (the repulsion over its peak, at most 1). A UAV whose goal lies behind an
+/// obstacle slides round it instead of stalling; bounded by the goal's own strength per obstacle.
+Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& goal_force, int sign,
+                       const ModelParams& p);
+
+/// The side to circulate obstacles on, with memory (the caller keeps it between steps):
+/// 0 while no particle is inside R_o; otherwise +1 (counter-clockwise seen from above) for
+/// CirculationSide::kCounterClockwise. For kGoal, when the first particle comes inside R_o: -1
+/// (clockwise) if `goal_m` lies clearly (more than asin(0.25) = 14.5 degrees) on the clockwise side
+/// of the nearest particle, else +1; then `previous_sign` is held while any particle stays inside
+/// R_o, so a UAV does not turn back and forth in front of a wall it is sliding along. Passing the
+/// goal as seen from the centroid of the UAV and its neighbors (as agent::Onboard does) makes
+/// neighbors choose alike.
+int circulation_side(int previous_sign, std::span<const VirtualParticle> particles, const Vec3& goal_m,
+                     bool has_goal, const ModelParams& p);
+
 /// Goal attraction v_n for a goal at `goal_m` relative to i (in H_i), m/s.
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p);
 
@@ -71,6 +94,6 @@ struct StepOutput {
 
 /// One step of the whole model. `has_goal` false drops the goal term.
 StepOutput step(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> obstacles,
-                const Vec3& goal_m, bool has_goal, const ModelParams& p);
+                const Vec3& goal_m, bool has_goal, const ModelParams& p, int circulation_sign = 1);
 
 }  // namespace uvswarm::swarm

@@ -24,6 +24,24 @@ enum class SeparationAggregation {
   kSum,   ///< Summed outside the mean: each near neighbor pushes whole, however many there are.
 };
 
+/// Shape of the repulsion kappa(x, r) x of eqs. (3) and (5) near contact.
+enum class RepulsionProfile {
+  /// As printed: |kappa x| = sqrt(d) - d/sqrt(r) peaks at d = r/4 and falls to 0 at contact, so
+  /// anything pulling harder than the peak pushes a UAV into what it should avoid.
+  kPrinted,
+  /// Held at its peak for d < r/4: the same curve outside r/4, never weaker closer in.
+  kHoldPeak,
+  /// kappa(x, r) times the unit vector (times 1 m): |.| = 1/sqrt(d) - 1/sqrt(r), equal to the
+  /// printed form at d = 1 m, growing without bound toward contact.
+  kUnit,
+};
+
+/// How `circulation_side` picks the side to slide round an obstacle on.
+enum class CirculationSide {
+  kCounterClockwise,  ///< Always counter-clockwise seen from above: every UAV turns the same way.
+  kGoal,              ///< Toward the goal's side of the nearest obstacle, held while obstacles stay near.
+};
+
 /// How the per-obstacle terms of eq. (5) are combined.
 enum class ObstacleAggregation {
   kMean,     ///< (1/|O|) sum over O, as printed: a near trunk is diluted by far ones.
@@ -49,9 +67,15 @@ struct ModelParams {
   double separation_weight = 1.0;  ///< Weight w_s of -kappa(x_ij, R_n) x_ij in eq. (3) (>= 0).
   double obstacle_weight = 1.0;    ///< Weight of -kappa(x_iv, R_o) x_iv in eq. (5) (>= 0).
   double obstacle_velocity_weight = 1.0;  ///< Weight of v_iv/lambda in eq. (5) (>= 0).
+  /// Weight of the circulation term (swarm::circulation_force): the goal's push into a near
+  /// obstacle turned to its tangent, so a UAV slides round an obstacle that blocks its goal
+  /// instead of stalling in front of it (>= 0; 0 as printed).
+  double obstacle_circulation_weight = 0.0;
+  CirculationSide circulation_side = CirculationSide::kCounterClockwise;  ///< Side of the circulation.
   double goal_weight = 1.0;        ///< Weight of v_n/lambda in eq. (5) (>= 0).
 
   NeighborVelocity neighbor_velocity = NeighborVelocity::kNeighbor;  ///< Reading of eq. (2).
+  RepulsionProfile repulsion_profile = RepulsionProfile::kPrinted;  ///< Near-contact shape of both repulsions.
   SeparationAggregation separation_aggregation = SeparationAggregation::kMean;  ///< Combination in eq. (3).
   ObstacleAggregation obstacle_aggregation = ObstacleAggregation::kMean;  ///< Combination in eq. (5).
   GoalLaw goal;  ///< v_n.
@@ -62,16 +86,20 @@ struct ModelParams {
   static ModelParams tuned();
 };
 
-/// Pair equilibrium spacing d* of two agents under cohesion and separation alone:
-/// w_c = w_s kappa(d*, R_n), i.e. d* = 1 / (w_c/w_s + 1/sqrt(R_n))^2, m.
+/// Pair equilibrium spacing d* of two agents under cohesion and separation alone, m. Printed
+/// profile: w_c d = w_s kappa(d) d, i.e. d* = 1 / (w_c/w_s + 1/sqrt(R_n))^2 (hold_peak: the same
+/// when d* >= R_n/4). Unit profile: w_c d = w_s kappa(d) (1 m), solved by bisection.
 double pair_equilibrium_spacing_m(const ModelParams& p);
 
 /// The separation weight that puts the pair equilibrium at `spacing_m` (0 < spacing_m < R_n):
-/// w_s = w_c / (1/sqrt(d) - 1/sqrt(R_n)).
-double separation_weight_for_spacing(double spacing_m, double neighbor_radius_m, double cohesion_weight);
+/// w_s = w_c / (1/sqrt(d) - 1/sqrt(R_n)) (printed), w_c d / (1/sqrt(d) - 1/sqrt(R_n)) (unit).
+double separation_weight_for_spacing(double spacing_m, double neighbor_radius_m, double cohesion_weight,
+                                     RepulsionProfile profile = RepulsionProfile::kPrinted);
 
 std::string_view to_string(NeighborVelocity v);
 std::string_view to_string(ObstacleAggregation a);
 std::string_view to_string(SeparationAggregation a);
+std::string_view to_string(RepulsionProfile r);
+std::string_view to_string(CirculationSide c);
 
 }  // namespace uvswarm::swarm

@@ -70,6 +70,7 @@ void apply_override(YAML::Node& root, const std::string& assignment, YamlSource&
   }
   if (!value_node.IsScalar() && !value_node.IsSequence() && !value_node.IsNull())
     throw InputError("--set " + assignment + ": the value must be a scalar or a list");
+  if (!root.IsMap()) throw InputError("--set " + assignment + ": the scenario is not a map of key: value");
   YAML::Node cur;
   cur.reset(root);
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -113,7 +114,12 @@ std::string MapReader::where(const YAML::Node& node, const std::string& key_path
     k = k.substr(0, dot);
   }
   const YAML::Mark m = node.Mark();
-  if (m.is_null()) return source_->file + ":1:1";
+  if (m.is_null()) {
+    // Not from the file: a map an override created on its way (--set a.b.c=1 made 'a.b').
+    for (const auto& [k, assignment] : source_->overrides)
+      if (k.rfind(key_path + ".", 0) == 0) return "--set " + assignment;
+    return source_->file + ":1:1";
+  }
   return source_->file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
@@ -248,6 +254,19 @@ std::vector<MapReader> MapReader::map_list(const std::string& key) {
 }
 
 void MapReader::finish() const {
+  // YAML forbids a key twice in one map; yaml-cpp accepts it and would silently use one of them.
+  std::vector<std::pair<std::string, YAML::Mark>> seen;
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.Scalar();
+    for (const auto& [k, first] : seen)
+      if (k == key) {
+        const YAML::Mark m = kv.first.Mark();
+        throw InputError(source_->file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) +
+                         ": duplicate key '" + dotted(key) + "' (first at line " + std::to_string(first.line + 1) +
+                         ")");
+      }
+    seen.emplace_back(key, kv.first.Mark());
+  }
   for (const auto& kv : node_) {
     const std::string key = kv.first.Scalar();
     if (std::find(read_.begin(), read_.end(), key) != read_.end()) continue;

@@ -1,0 +1,393 @@
+// Unit tests of src/uvswarm/agent/onboard: one UAV's onboard loop, and the no-communication
+// invariant (DESIGN §2) at its boundary.
+//
+// The invariant has three parts checked here:
+//  1. at compile time, Onboard::step's signature: the agent's own SensorFrame in, its own Command out;
+//  2. at compile time, SensorFrame holds exactly t_s, own, neighbors_updated, neighbors,
+//     obstacles_updated, circles, lines (a structured binding of 7 names only compiles with exactly 7
+//     data members; designated initializers only compile with these names in this order);
+//  3. the agent's CMake target links only uvswarm_swarm and uvswarm_geometry (src/CMakeLists.txt:
+//     `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)`), so it cannot see
+//     the simulator, the world's truth or another agent; AgentSourcesReachOnlySwarmAndGeometry reads
+//     that line and the agent sources' #includes to keep it so.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/agent/sensor_frame.hpp"
+
+namespace {
+
+using namespace uvswarm::agent;  // NOLINT: the module under test.
+namespace swarm = uvswarm::swarm;
+using uvswarm::geometry::rotate_yaw;
+using uvswarm::geometry::unrotate_yaw;
+
+constexpr double kPi = std::numbers::pi;
+
+void expect_near(const Vec3& actual, const Vec3& expected, double tol) {
+  EXPECT_NEAR(actual.x(), expected.x(), tol) << "actual " << actual.transpose();
+  EXPECT_NEAR(actual.y(), expected.y(), tol) << "actual " << actual.transpose();
+  EXPECT_NEAR(actual.z(), expected.z(), tol) << "actual " << actual.transpose();
+}
+
+// =============================================================================================
+// The no-communication invariant, at compile time.
+
+static_assert(std::is_same_v<decltype(&Onboard::step), const Command& (Onboard::*)(const SensorFrame&)>,
+              "Onboard::step must take only this agent's SensorFrame and return its Command");
+
+// SensorFrame has exactly seven data members, of these types, in this order: a structured binding
+// needs exactly one name per data member, and the deduced return type is only known after the body
+// (with the binding) is instantiated, here inside decltype, so this is all checked at compile time.
+template <typename... Ts>
+struct TypeList {};
+
+template <typename T>
+auto members7(const T& x) {
+  const auto& [a, b, c, d, e, f, g] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
+                  std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
+                  std::remove_cvref_t<decltype(g)>>{};
+}
+
+template <typename T>
+auto members3(const T& x) {
+  const auto& [a, b, c] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>>{};
+}
+
+static_assert(std::is_aggregate_v<SensorFrame>);
+static_assert(std::is_same_v<decltype(members7(std::declval<const SensorFrame&>())),
+                             TypeList<double,                          // t_s
+                                      OwnState,                        // own
+                                      bool,                            // neighbors_updated
+                                      std::vector<NeighborDetection>,  // neighbors
+                                      bool,                            // obstacles_updated
+                                      std::vector<ObstacleCircle>,     // circles
+                                      std::vector<ObstacleLine>>>,     // lines
+              "SensorFrame must hold only the agent's own sensor outputs");
+
+// The other values crossing the boundary carry only the agent's own data.
+static_assert(std::is_same_v<decltype(members3(std::declval<const OwnState&>())), TypeList<Vec3, Vec3, double>>);
+static_assert(std::is_same_v<decltype(members3(std::declval<const Command&>())), TypeList<Vec3, Vec3, double>>);
+static_assert(std::is_same_v<decltype(members3(std::declval<const NeighborDetection&>())),
+                             TypeList<int, Vec3, double>>);
+
+TEST(NoCommunication, SensorFrameHasExactlyTheListedMembers) {
+  // Designated initializers compile only with these member names, in declaration order.
+  SensorFrame frame{.t_s = 1.5,
+                    .own = OwnState{{1, 2, 3}, {0, 0, 0}, 0.25},
+                    .neighbors_updated = true,
+                    .neighbors = {NeighborDetection{4, {5, 0, 0}, 1.4}},
+                    .obstacles_updated = true,
+                    .circles = {ObstacleCircle{{3, 0, 0}, 0.5}},
+                    .lines = {ObstacleLine{{0, 1, 0}, {0, -2, 0}}}};
+  EXPECT_EQ(frame.t_s, 1.5);
+  EXPECT_EQ(frame.neighbors.size(), 1u);
+  EXPECT_EQ(frame.circles.size(), 1u);
+  EXPECT_EQ(frame.lines.size(), 1u);
+  frame.clear_outputs();
+  EXPECT_FALSE(frame.neighbors_updated);
+  EXPECT_FALSE(frame.obstacles_updated);
+  EXPECT_TRUE(frame.neighbors.empty() && frame.circles.empty() && frame.lines.empty());
+  EXPECT_EQ(frame.t_s, 1.5);  // Own state and time are not outputs: kept.
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(NoCommunication, AgentSourcesReachOnlySwarmAndGeometry) {
+  const std::filesystem::path root{UVSWARM_SOURCE_DIR};
+  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)`.
+  const std::string cmake = read_text(root / "src" / "CMakeLists.txt");
+  const std::regex link_re(R"(target_link_libraries\(\s*uvswarm_agent\s+([^)]*)\))");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(cmake, m, link_re)) << "no target_link_libraries(uvswarm_agent ...)";
+  std::istringstream libs(m[1].str());
+  std::vector<std::string> linked;
+  for (std::string w; libs >> w;)
+    if (w != "PUBLIC" && w != "PRIVATE" && w != "INTERFACE") linked.push_back(w);
+  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_geometry"}));
+
+  // The sources: project headers only from agent, swarm and geometry.
+  const std::regex include_re(R"(#\s*include\s*"([^"]+)\")");
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "agent")) {
+    ++files;
+    const std::string text = read_text(entry.path());
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
+      const std::string inc = (*it)[1].str();
+      const bool allowed = inc.starts_with("uvswarm/agent/") || inc.starts_with("uvswarm/swarm/") ||
+                           inc.starts_with("uvswarm/geometry/");
+      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+    }
+  }
+  EXPECT_GE(files, 4);  // neighbor_tracker.{hpp,cpp}, onboard.{hpp,cpp}, sensor_frame.hpp
+}
+
+// =============================================================================================
+// Helpers
+
+AgentConfig base_config() {
+  AgentConfig c;
+  c.model = swarm::ModelParams{};  // Unit weights, kNeighbor, R_n = 8, R_o = 5, lambda = 10, v_m = 2.
+  c.base_rate_hz = 100.0;
+  return c;
+}
+
+SensorFrame frame_at(double t_s, const OwnState& own) {
+  SensorFrame f;
+  f.t_s = t_s;
+  f.own = own;
+  return f;
+}
+
+// =============================================================================================
+// Behaviour
+
+TEST(Onboard, NothingSensedNoGoalHovers) {
+  Onboard ob(base_config());
+  const Command& cmd = ob.step(frame_at(0.0, OwnState{{1, 2, 3}, {0, 0, 0}, 0.3}));
+  EXPECT_EQ(cmd.v_ref_W, Vec3::Zero());
+  expect_near(cmd.p_ref_W, {1, 2, 3}, 0.0);
+  EXPECT_EQ(cmd.yaw_ref_rad, 0.3);
+  EXPECT_FALSE(ob.final_goal_reached());
+}
+
+TEST(Onboard, MovesTowardAFarNeighbor) {
+  // Heading yaw = pi/2 (x_H = y_W). A neighbor 6 m ahead in H, i.e. at own + (0, 6, 0) in W.
+  // f_b = (1 - kappa(6, 8)) (6,0,0), kappa = 1/sqrt 6 - 1/sqrt 8 ~ 0.055 -> |f| ~ 5.67 m,
+  // lambda |f| ~ 57 > v_m = 2: v_H = (2,0,0), v_W = RotZ(pi/2) v_H = (0, 2, 0).
+  Onboard ob(base_config());
+  SensorFrame f = frame_at(0.0, OwnState{{1, 2, 0}, {0, 0, 0}, kPi / 2});
+  f.neighbors_updated = true;
+  f.neighbors = {NeighborDetection{1, {6, 0, 0}, 0.0}};
+  const Command& cmd = ob.step(f);
+  EXPECT_EQ(ob.trace().neighbors, 1);
+  const double kap = 1.0 / std::sqrt(6.0) - 1.0 / std::sqrt(8.0);
+  expect_near(ob.trace().out.f_b, {(1.0 - kap) * 6.0, 0, 0}, 1e-12);  // Closed form, O(10) values.
+  // 1e-12 (not 0): cos(pi/2) ~ 6e-17 enters through the rotations.
+  expect_near(cmd.v_ref_W, {0, 2, 0}, 1e-12);
+  expect_near(cmd.p_ref_W, {1, 2.2, 0}, 1e-12);  // r_k = own + v/lambda (figure 5).
+  EXPECT_EQ(cmd.yaw_ref_rad, kPi / 2);
+}
+
+TEST(Onboard, PrintedReadingSubtractsTwiceOwnVelocity) {
+  // Same single first sighting (tracked velocity 0) while moving at v_W = (1,0,0), yaw 0.
+  // kNeighbor: v_ij = 0. kPrinted: v_ij = 0 - 2 (1,0,0), so f_b differs by -2 v_i/lambda = (-0.2,0,0).
+  const OwnState own{{0, 0, 0}, {1, 0, 0}, 0.0};
+  SensorFrame f = frame_at(0.0, own);
+  f.neighbors_updated = true;
+  f.neighbors = {NeighborDetection{1, {3, 1, 0}, 0.0}};
+  AgentConfig neighbor_cfg = base_config();
+  AgentConfig printed_cfg = base_config();
+  printed_cfg.model.neighbor_velocity = swarm::NeighborVelocity::kPrinted;
+  Onboard a(neighbor_cfg), b(printed_cfg);
+  a.step(f);
+  b.step(f);
+  expect_near(b.trace().out.f_b - a.trace().out.f_b, {-0.2, 0, 0}, 1e-12);
+}
+
+TEST(Onboard, VelocityCommandNeverExceedsMaxSpeed) {
+  AgentConfig cfg = base_config();
+  cfg.model.max_speed_mps = 1.5;
+  cfg.model.goal_weight = 5.0;
+  cfg.model.obstacle_weight = 8.0;
+  cfg.base_rate_hz = 10.0;  // One model step per frame.
+  cfg.goals_W = {{30, 0, 0}};
+  Onboard ob(cfg);
+  double max_norm = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * 0.1;
+    const OwnState own{{0.5 * t, std::sin(t), 0}, {0.5, std::cos(t), 0}, 0.2 * t};
+    SensorFrame f = frame_at(t, own);
+    f.neighbors_updated = true;
+    f.neighbors = {NeighborDetection{1, {0.3 + 0.2 * std::sin(t), 0.1, 0}, t},  // Very close: strong push.
+                   NeighborDetection{2, {7, -3 * std::cos(t), 0}, t},
+                   NeighborDetection{3, {-2, 4, 0.5}, t}};
+    f.obstacles_updated = true;
+    f.circles = {ObstacleCircle{{0.9 + 0.3 * std::cos(t), -0.2, 0}, 0.4}};
+    f.lines = {ObstacleLine{{0, 1, 0}, {0.5, -0.6, 0}}};
+    const Command& cmd = ob.step(f);
+    const double n = cmd.v_ref_W.norm();
+    max_norm = std::max(max_norm, n);
+    EXPECT_LE(n, 1.5 + 1e-12) << "t = " << t;  // 1e-12: rounding of gamma's f/|f| rescaling.
+    EXPECT_LE((cmd.p_ref_W - own.p_W).norm(), 1.5 / 10.0 + 1e-12);  // |r_d| = |v|/lambda.
+  }
+  EXPECT_NEAR(max_norm, 1.5, 1e-12);  // The bound is reached: the case is not trivially slow.
+}
+
+TEST(Onboard, GoalSequenceAdvancesWithinGoalRadius) {
+  AgentConfig cfg = base_config();
+  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.goal_radius_m = 3.0;
+  cfg.goal_dwell_s = 0.0;  // Move on as soon as the goal is within the radius (dwell: next test).
+  Onboard ob(cfg);
+  const double yaw = 1.0;  // The heading must not change where the goal is in W.
+  // 1) At the origin, 10 m from goal 0: heading to it. f_n = (2/10)(1,0,0)_W, lambda |f| = 2 = v_m.
+  Command cmd = ob.step(frame_at(0.0, OwnState{{0, 0, 0}, {0, 0, 0}, yaw}));
+  EXPECT_EQ(ob.goal_index(), 0);
+  expect_near(cmd.v_ref_W, {2, 0, 0}, 1e-12);
+  // 2) 3.1 m from goal 0: not yet.
+  cmd = ob.step(frame_at(0.1, OwnState{{6.9, 0, 0}, {0, 0, 0}, yaw}));
+  EXPECT_EQ(ob.goal_index(), 0);
+  // 3) 2.5 m from goal 0: advance to goal 1, and head there: (10,10) - (7.5,0) = (2.5, 10).
+  cmd = ob.step(frame_at(0.2, OwnState{{7.5, 0, 0}, {0, 0, 0}, yaw}));
+  EXPECT_EQ(ob.goal_index(), 1);
+  EXPECT_FALSE(ob.final_goal_reached());
+  expect_near(cmd.v_ref_W, 2.0 * Vec3(2.5, 10, 0).normalized(), 1e-12);
+  // 4) 2 m from the last goal: reached; the index stays on the last goal.
+  ob.step(frame_at(0.3, OwnState{{10, 8, 0}, {0, 0, 0}, yaw}));
+  EXPECT_EQ(ob.goal_index(), 1);
+  EXPECT_TRUE(ob.final_goal_reached());
+}
+
+TEST(Onboard, GoalDwellDelaysAdvancing) {
+  // goal_dwell_s = 0.25: the agent must stay within the radius of an intermediate goal that long
+  // (measured from entering it, at model steps) before moving on; leaving restarts the clock.
+  AgentConfig cfg = base_config();
+  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.goal_radius_m = 3.0;
+  cfg.goal_dwell_s = 0.25;
+  cfg.base_rate_hz = 10.0;
+  Onboard ob(cfg);
+  const OwnState inside{{8, 0, 0}, {0, 0, 0}, 0.0};   // 2 m from goal 0
+  const OwnState outside{{5, 0, 0}, {0, 0, 0}, 0.0};  // 5 m from goal 0
+  ob.step(frame_at(0.0, inside));   // Enters at t = 0.
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.1, inside));   // 0.1 s < 0.25 s.
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.2, outside));  // Leaves: the clock restarts.
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.3, inside));   // Re-enters at t = 0.3.
+  ob.step(frame_at(0.5, inside));   // 0.2 s < 0.25 s (would have advanced had the clock not restarted).
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.6, inside));   // 0.3 s >= 0.25 s: advance.
+  EXPECT_EQ(ob.goal_index(), 1);
+  EXPECT_FALSE(ob.final_goal_reached());
+  // Heading to goal 1 now: (10,10) - (8,0) = (2,10), at v_m = 2.
+  expect_near(ob.trace().out.v_mps, 2.0 * Vec3(2, 10, 0).normalized(), 1e-12);
+  // The last goal needs no dwell: reached on the first model step inside its radius.
+  ob.step(frame_at(0.7, OwnState{{10, 9, 0}, {0, 0, 0}, 0.0}));
+  EXPECT_TRUE(ob.final_goal_reached());
+  EXPECT_EQ(ob.goal_index(), 1);
+}
+
+TEST(Onboard, ModelRunsAtItsOwnRate) {
+  // step() is called at 100 Hz; the model at lambda = 10 Hz. The own position changes every call
+  // (y = t), so the goal direction, hence f, changes at every model step: the trace must change
+  // exactly at t = 0, 0.1, 0.2, ... and stay bit-identical in between.
+  AgentConfig cfg = base_config();
+  cfg.goals_W = {{10, 0, 0}};
+  cfg.goal_radius_m = 0.5;
+  Onboard ob(cfg);
+  Vec3 last_f = Vec3::Constant(std::nan(""));
+  Vec3 last_v = last_f;
+  int changes = 0;
+  for (int k = 0; k < 100; ++k) {
+    const double t = k / 100.0;
+    const Command cmd = ob.step(frame_at(t, OwnState{{0, t, 0}, {0, 1, 0}, 0.0}));
+    const Vec3 f = ob.trace().out.f;
+    const bool changed = !(f == last_f);
+    if (k % 10 == 0) {
+      EXPECT_TRUE(changed) << "model should run at k = " << k;
+      // At a model step the force is the one for the current position: (2/10) unit((10, -t, 0)).
+      expect_near(f, 0.2 * Vec3(10, -t, 0).normalized(), 1e-12);
+    } else {
+      EXPECT_FALSE(changed) << "model should not run at k = " << k;
+      EXPECT_EQ(cmd.v_ref_W, last_v) << "command held between model steps, k = " << k;
+    }
+    changes += changed ? 1 : 0;
+    last_f = f;
+    last_v = cmd.v_ref_W;
+  }
+  EXPECT_EQ(changes, 10);
+}
+
+TEST(Onboard, ObstaclesBecomeVirtualParticlesAndPersist) {
+  // Yaw 0, own velocity (1,2,0). Circle c = (4,0,0), r = 1 -> particle x = (3,0,0), v = (0,0.5,0)
+  // (eqs. (10)-(11)); a circle the agent is inside (|c| <= r) is skipped. Line n = (0,1,0),
+  // p_hat = (0,-3,0) -> x = (0,-3,0), v = (1,0,0)/3.
+  AgentConfig cfg = base_config();
+  cfg.base_rate_hz = 10.0;
+  Onboard ob(cfg);
+  const OwnState own{{0, 0, 0}, {1, 2, 0}, 0.0};
+  SensorFrame f = frame_at(0.0, own);
+  f.obstacles_updated = true;
+  f.circles = {ObstacleCircle{{4, 0, 0}, 1.0}, ObstacleCircle{{0.2, 0, 0}, 0.5}};
+  f.lines = {ObstacleLine{{0, 1, 0}, {0, -3, 0}}};
+  ob.step(f);
+  EXPECT_EQ(ob.trace().obstacles, 2);
+  const std::vector<swarm::VirtualParticle> expected{{{3, 0, 0}, {0, 0.5, 0}}, {{0, -3, 0}, Vec3(1, 0, 0) / 3.0}};
+  expect_near(ob.trace().out.f_n, swarm::obstacle_force(expected, cfg.model), 1e-12);
+
+  // No new perception output: the last one is kept.
+  ob.step(frame_at(0.1, own));
+  EXPECT_EQ(ob.trace().obstacles, 2);
+  // A new, empty output: no obstacles.
+  SensorFrame empty = frame_at(0.2, own);
+  empty.obstacles_updated = true;
+  ob.step(empty);
+  EXPECT_EQ(ob.trace().obstacles, 0);
+}
+
+TEST(Onboard, LostNeighborIsForgotten) {
+  AgentConfig cfg = base_config();
+  cfg.base_rate_hz = 10.0;
+  cfg.tracker.timeout_s = 1.0;
+  Onboard ob(cfg);
+  SensorFrame f = frame_at(0.0, OwnState{});
+  f.neighbors_updated = true;
+  f.neighbors = {NeighborDetection{1, {4, 0, 0}, 0.0}};
+  ob.step(f);
+  EXPECT_EQ(ob.trace().neighbors, 1);
+  ob.step(frame_at(0.5, OwnState{}));   // Not seen for 0.5 s: still tracked (predicted).
+  EXPECT_EQ(ob.trace().neighbors, 1);
+  ob.step(frame_at(1.2, OwnState{}));   // 1.2 s > timeout: dropped.
+  EXPECT_EQ(ob.trace().neighbors, 0);
+  EXPECT_EQ(ob.trace().out.f, Vec3::Zero());
+}
+
+TEST(Onboard, DelayedDetectionsArePlacedWithTheOwnStateAtMeasurementTime) {
+  // The observer flies at 1 m/s along x; a static neighbor at (5,1,0). Each detection arrives
+  // 50 ms late (det.t_s = t - 0.05, relative to where the observer was then). Placed with the own
+  // state at det.t_s the track is static and at the truth, so at a model step f_b is exactly that of
+  // a resting neighbor at p_nb - own(t). (Placed with the current state it would be 5 cm off.)
+  AgentConfig cfg = base_config();
+  Onboard ob(cfg);
+  const Vec3 p_nb{5, 1, 0};
+  auto own_at = [](int k) { return OwnState{{k / 100.0, 0, 0}, {1, 0, 0}, 0.0}; };
+  for (int k = 0; k <= 50; ++k) {
+    SensorFrame f = frame_at(k / 100.0, own_at(k));
+    if (k >= 5) {
+      f.neighbors_updated = true;
+      const OwnState then = own_at(k - 5);
+      f.neighbors = {NeighborDetection{1, p_nb - then.p_W, (k - 5) / 100.0}};
+    }
+    ob.step(f);
+  }
+  // k = 50 is a model step (t = 0.5). x = (5,1,0) - (0.5,0,0) = (4.5,1,0), v = 0.
+  const std::vector<swarm::Neighbor> truth{{{4.5, 1, 0}, Vec3::Zero()}};
+  // 1e-9: the tracker's finite differences of O(5) m positions over 10 ms leave ~1e-13 m/s.
+  expect_near(ob.trace().out.f_b, swarm::boids_force(truth, cfg.model), 1e-9);
+}
+
+}  // namespace

@@ -1,0 +1,344 @@
+// Scenario loading: the shipped scenarios load; bad scenarios fail with one located message that
+// names the key; --set and --seed apply; start positions and forests are deterministic.
+#include "uvswarm/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "../world/test_files.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+using geometry::Vec2;
+using test::ScratchDir;
+using world::InputError;
+
+const std::string kSourceDir = UVSWARM_SOURCE_DIR;
+const std::string kOpen4 = kSourceDir + "/scenarios/open_4.yaml";
+const std::string kForest9 = kSourceDir + "/scenarios/forest_9.yaml";
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError was thrown";
+  return "";
+}
+
+bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A minimal valid scenario, to which tests append sections.
+const std::string kMinimal =
+    "name: t\n"
+    "duration: 5\n"
+    "swarm:\n"
+    "  count: 3\n"
+    "  start: {center: [0, 0, 5], radii: [4, 4, 1], min_spacing: 2.0}\n"
+    "  goal: [20, 0, 5]\n";
+
+// ---- The shipped scenarios --------------------------------------------------------------------
+
+TEST(Scenario, EveryShippedScenarioLoads) {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSourceDir + "/scenarios")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++n;
+    const std::string path = entry.path().string();
+    SCOPED_TRACE(path);
+    Scenario s;
+    try {
+      s = load_scenario(path, {});
+    } catch (const InputError& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    EXPECT_EQ(s.name, entry.path().stem().string()) << "the name matches the file name";
+    EXPECT_EQ(s.file, path);
+    EXPECT_GT(s.duration_s, 0.0);
+    EXPECT_GE(s.swarm.count, 1);
+    EXPECT_EQ(static_cast<int>(s.swarm.start.positions_W.size()), s.swarm.count);
+    EXPECT_FALSE(s.swarm.goals_W.empty()) << "every shipped scenario flies somewhere";
+    EXPECT_GT(s.swarm.goal_radius_m, 0.0);
+    EXPECT_EQ(s.swarm.agent.goals_W, s.swarm.goals_W);
+    if (s.forest_requested > 0) {
+      EXPECT_FALSE(s.world.cylinders.empty());
+    }
+  }
+  EXPECT_GE(n, 6) << "scenarios/ holds the paper's scenarios";
+}
+
+TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
+  const Scenario s = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
+  ASSERT_GT(s.forest_requested, 0);
+  ASSERT_FALSE(s.world.cylinders.empty());
+  // The keep-out margin holds around every start position and goal.
+  for (const auto& c : s.world.cylinders) {
+    for (const Vec3& p : s.swarm.start.positions_W)
+      EXPECT_GE((c.center_W - p.head<2>()).norm(), 2.5 + c.radius_m);
+    for (const Vec3& g : s.swarm.goals_W) EXPECT_GE((c.center_W - g.head<2>()).norm(), 2.5 + c.radius_m);
+  }
+  // Every seed flies its own forest; the same seed the same one.
+  const Scenario again = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
+  const Scenario other = load_scenario(kForest9, {"world.forest.keep_out=2.5"}, 2);
+  ASSERT_EQ(again.world.cylinders.size(), s.world.cylinders.size());
+  for (std::size_t i = 0; i < s.world.cylinders.size(); ++i)
+    EXPECT_EQ(again.world.cylinders[i].center_W, s.world.cylinders[i].center_W);
+  ASSERT_FALSE(other.world.cylinders.empty());
+  EXPECT_NE(other.world.cylinders.front().center_W, s.world.cylinders.front().center_W);
+}
+
+TEST(Scenario, ForestSeedFixesTheForestAcrossRunSeeds) {
+  const Scenario a = load_scenario(kForest9, {"world.forest.seed=5"}, 1);
+  const Scenario b = load_scenario(kForest9, {"world.forest.seed=5"}, 2);
+  ASSERT_EQ(a.world.cylinders.size(), b.world.cylinders.size());
+  ASSERT_FALSE(a.world.cylinders.empty());
+  for (std::size_t i = 0; i < a.world.cylinders.size(); ++i)
+    EXPECT_EQ(a.world.cylinders[i].center_W, b.world.cylinders[i].center_W);
+  EXPECT_NE(a.swarm.start.positions_W, b.swarm.start.positions_W) << "the start still follows the run seed";
+}
+
+TEST(Scenario, DefaultsOfAMinimalScenario) {
+  ScratchDir dir;
+  const Scenario s = load_scenario(dir.write("s.yaml", kMinimal), {});
+  EXPECT_EQ(s.name, "t");
+  EXPECT_EQ(s.duration_s, 5.0);
+  EXPECT_EQ(s.dt_s, 0.01);
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_EQ(s.swarm.count, 3);
+  EXPECT_EQ(s.neighbors.model, NeighborModel::kIdeal);
+  EXPECT_EQ(s.obstacles.model, ObstacleModel::kKnown);
+  EXPECT_EQ(s.flight.model, FlightModel::kKinematic);
+  EXPECT_EQ(s.neighbors.rate_hz, s.swarm.agent.model.rate_hz) << "direct localization at the model's rate";
+  EXPECT_EQ(s.swarm.body_radius_m, 0.4);
+  EXPECT_TRUE(s.world.cylinders.empty());
+  EXPECT_TRUE(s.world.walls.empty());
+  EXPECT_EQ(s.forest_requested, 0);
+  EXPECT_EQ(to_string(s.neighbors.model), "ideal");
+  EXPECT_EQ(to_string(NeighborModel::kUvdarPoints), "uvdar-points");
+  EXPECT_EQ(to_string(s.obstacles.model), "known");
+  EXPECT_EQ(to_string(s.flight.model), "kinematic");
+}
+
+TEST(Scenario, ExplicitObstaclesAndPositionsAreRead) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "world:\n"
+                                     "  cylinders:\n"
+                                     "    - {center: [5, 1], radius: 0.3, height: 8}\n"
+                                     "  walls:\n"
+                                     "    - {from: [10, -3], to: [10, 3], thickness: 0.5}\n"
+                                     "swarm:\n"
+                                     "  start:\n"
+                                     "    positions: [[0, 0, 5], [0, 3, 5]]\n"
+                                     "  goals: [[20, 0, 5], [20, 10, 5]]\n"
+                                     "  goal_radius: 2.5\n");
+  const Scenario s = load_scenario(path, {});
+  ASSERT_EQ(s.world.cylinders.size(), 1u);
+  EXPECT_EQ(s.world.cylinders[0].center_W, Vec2(5, 1));
+  EXPECT_EQ(s.world.cylinders[0].radius_m, 0.3);
+  EXPECT_EQ(s.world.cylinders[0].height_m, 8.0);
+  ASSERT_EQ(s.world.walls.size(), 1u);
+  EXPECT_EQ(s.world.walls[0].a_W, Vec2(10, -3));
+  EXPECT_EQ(s.world.walls[0].b_W, Vec2(10, 3));
+  EXPECT_EQ(s.world.walls[0].thickness_m, 0.5);
+  EXPECT_EQ(s.world.walls[0].height_m, 20.0);
+  EXPECT_EQ(s.swarm.count, 2) << "the count follows the positions";
+  ASSERT_EQ(s.swarm.start.positions_W.size(), 2u);
+  EXPECT_EQ(s.swarm.start.positions_W[1], Vec3(0, 3, 5));
+  ASSERT_EQ(s.swarm.goals_W.size(), 2u);
+  EXPECT_EQ(s.swarm.goal_radius_m, 2.5);
+  EXPECT_EQ(s.swarm.agent.goal_radius_m, 2.5);
+}
+
+// ---- Errors -----------------------------------------------------------------------------------
+
+TEST(ScenarioErrors, NegativeCylinderRadiusNamesTheKeyAndTheLine) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal +
+                                                   "world:\n"
+                                                   "  cylinders:\n"
+                                                   "    - {center: [5, 1], radius: -0.5}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":9:32: 'world.cylinders.0.radius' must be > 0, got -0.5");
+}
+
+TEST(ScenarioErrors, ACylinderNeedsACenter) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal +
+                                                   "world:\n"
+                                                   "  cylinders:\n"
+                                                   "    - {radius: 0.5}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }), path + ":9:7: a cylinder needs 'center: [x, y]'");
+}
+
+TEST(ScenarioErrors, CountAndPositionsMustAgree) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "swarm:\n"
+                                     "  count: 3\n"
+                                     "  start:\n"
+                                     "    positions: [[0, 0, 5], [0, 3, 5]]\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":5:16: 'swarm.start.positions' holds 2 positions but 'swarm.count' is 3");
+}
+
+TEST(ScenarioErrors, GoalAndGoalsAreExclusive) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal + "  goals: [[1, 2, 3]]\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":6:9: set either 'swarm.goal' or 'swarm.goals', not both");
+}
+
+TEST(ScenarioErrors, UnknownFidelityNameListsTheChoices) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: perfect}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":8:22: 'perception.neighbors.model' must be one of ideal, noisy, uvdar-points, uvdar, got 'perfect'");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {"perception.neighbors.model=ideal", "flight.model=rigid"}); }),
+            "--set flight.model=rigid: 'flight.model' must be one of kinematic, full, got 'rigid'");
+}
+
+TEST(ScenarioErrors, UnimplementedFidelitiesSaySo) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: uvdar}\n");
+  const std::string msg = error_of([&] { load_scenario(path, {}); });
+  EXPECT_EQ(msg, path + ":8:22: perception.neighbors.model 'uvdar' is not implemented yet (issue: UVDAR); use ideal or noisy");
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}); }),
+                       "'uvdar-points' is not implemented yet"));
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.obstacles.model=lidar"}); }),
+            "--set perception.obstacles.model=lidar: perception.obstacles.model 'lidar' is not implemented yet "
+            "(issue: lidar); use known");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"flight.model=full"}); }),
+            "--set flight.model=full: flight.model 'full' is not implemented yet (issue: flight stack); use kinematic");
+}
+
+TEST(ScenarioErrors, StartRegionTooSmallForTheSwarm) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "swarm:\n"
+                                     "  count: 10\n"
+                                     "  start: {center: [0, 0, 5], radii: [1, 1, 0], min_spacing: 2.5}\n");
+  const std::string msg = error_of([&] { load_scenario(path, {}); });
+  EXPECT_TRUE(starts_with(msg, path + ":4:10: the start region holds only ")) << msg;
+  EXPECT_TRUE(contains(msg, " of 10 UAVs at min_spacing 2.5")) << msg;
+  EXPECT_TRUE(contains(msg, "enlarge 'swarm.start.radii'")) << msg;
+}
+
+TEST(ScenarioErrors, UnknownKeysAnywhereAreReported) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: ideal, sigma: 0.1}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":8:29: unknown key 'perception.neighbors.sigma' (did you mean 'sigma_r'?)");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"swarm.modle.cohesion_weight=2"}); }),
+            "--set swarm.modle.cohesion_weight=2: unknown key 'swarm.modle' (did you mean 'model'?)");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"durations=3"}); }),
+            "--set durations=3: unknown key 'durations' (did you mean 'duration'?)");
+}
+
+TEST(ScenarioErrors, NameAndSwarmAreRequired) {
+  ScratchDir dir;
+  const std::string no_name = dir.write("a.yaml", "duration: 5\nswarm: {count: 1}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(no_name, {}); }), no_name + ":1:1: the scenario needs a 'name'");
+  const std::string no_swarm = dir.write("b.yaml", "name: t\nduration: 5\n");
+  EXPECT_EQ(error_of([&] { load_scenario(no_swarm, {}); }), no_swarm + ":1:1: the scenario needs a 'swarm' section");
+}
+
+TEST(ScenarioErrors, SeparationWeightAndDesiredSpacingAreExclusive) {
+  ScratchDir dir;
+  const std::string path =
+      dir.write("s.yaml", kMinimal + "  model: {separation_weight: 3.0, desired_spacing: 3.0}\n");
+  const std::string msg = error_of([&] { load_scenario(path, {}); });
+  EXPECT_TRUE(starts_with(msg, path + ":7:")) << msg;
+  EXPECT_TRUE(contains(msg, "set either 'swarm.model.separation_weight' or 'swarm.model.desired_spacing', not both"))
+      << msg;
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"swarm.model.desired_spacing=8"}); }),
+                       "'swarm.model.desired_spacing' must be below neighbor_radius"));
+}
+
+TEST(ScenarioErrors, RatesFasterThanTheBaseTickAreRejected) {
+  const std::string msg = error_of([&] { load_scenario(kOpen4, {"perception.neighbors.rate=200"}); });
+  EXPECT_TRUE(contains(msg, "'perception.neighbors.rate' (200")) << msg;
+  EXPECT_TRUE(contains(msg, "is faster than the base tick dt")) << msg;
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"dt=0.2"}); }), "'dt' must be in (0, 0.1], got 0.2"));
+}
+
+TEST(ScenarioErrors, MissingFile) {
+  ScratchDir dir;
+  const std::string path = (dir.path() / "absent.yaml").string();
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }), path + ":1:1: cannot read the file (no such file)");
+}
+
+// ---- Overrides and seeds ----------------------------------------------------------------------
+
+TEST(ScenarioOverrides, SigmaRAndModelApply) {
+  const Scenario s =
+      load_scenario(kOpen4, {"perception.neighbors.model=noisy", "perception.neighbors.sigma_r=0.25",
+                             "perception.neighbors.dropout=0.1", "perception.neighbors.latency=0.05"});
+  EXPECT_EQ(s.neighbors.model, NeighborModel::kNoisy);
+  EXPECT_EQ(s.neighbors.sigma_r_m, 0.25);
+  EXPECT_EQ(s.neighbors.dropout, 0.1);
+  EXPECT_EQ(s.neighbors.latency_s, 0.05);
+  EXPECT_EQ(s.swarm.agent.own_history_s, 0.05 + 0.5) << "own history covers the latency";
+  EXPECT_EQ(load_scenario(kOpen4, {}).neighbors.sigma_r_m, 0.0);
+}
+
+TEST(ScenarioOverrides, CountAndDurationApply) {
+  const Scenario s = load_scenario(kOpen4, {"swarm.count=7", "duration=5", "swarm.start.radii=[8, 8, 2]",
+                                            "swarm.start.min_spacing=2"});
+  EXPECT_EQ(s.swarm.count, 7);
+  EXPECT_EQ(s.swarm.start.positions_W.size(), 7u);
+  EXPECT_EQ(s.duration_s, 5.0);
+}
+
+TEST(ScenarioOverrides, ModelKeysApply) {
+  const Scenario printed = load_scenario(kOpen4, {"swarm.model.preset=printed"});
+  EXPECT_EQ(printed.swarm.agent.model.neighbor_velocity, swarm::NeighborVelocity::kPrinted);
+  EXPECT_EQ(printed.swarm.agent.model.obstacle_aggregation, swarm::ObstacleAggregation::kMean);
+  const Scenario spaced = load_scenario(kOpen4, {"swarm.model.desired_spacing=4"});
+  EXPECT_NEAR(swarm::pair_equilibrium_spacing_m(spaced.swarm.agent.model), 4.0, 1e-9);
+  const Scenario agg = load_scenario(kOpen4, {"swarm.model.obstacle_aggregation=nearest",
+                                              "swarm.model.separation_aggregation=mean"});
+  EXPECT_EQ(agg.swarm.agent.model.obstacle_aggregation, swarm::ObstacleAggregation::kNearest);
+  EXPECT_EQ(agg.swarm.agent.model.separation_aggregation, swarm::SeparationAggregation::kMean);
+  const Scenario tracker = load_scenario(kOpen4, {"swarm.tracker.alpha=1", "swarm.tracker.beta=1"});
+  EXPECT_EQ(tracker.swarm.agent.tracker.alpha, 1.0);
+  EXPECT_EQ(tracker.swarm.agent.tracker.beta, 1.0);
+}
+
+TEST(ScenarioOverrides, SeedArgumentReplacesTheFilesSeed) {
+  EXPECT_EQ(load_scenario(kOpen4, {}).seed, 1u);
+  EXPECT_EQ(load_scenario(kOpen4, {}, 42).seed, 42u);
+  EXPECT_EQ(load_scenario(kOpen4, {"seed=9"}).seed, 9u);
+  EXPECT_EQ(load_scenario(kOpen4, {"seed=9"}, 42).seed, 42u) << "--seed wins over the file and --set";
+}
+
+TEST(ScenarioStart, PositionsAreDeterministicForASeedAndRespectTheRegion) {
+  const Scenario a = load_scenario(kForest9, {}, 3);
+  const Scenario b = load_scenario(kForest9, {}, 3);
+  const Scenario c = load_scenario(kForest9, {}, 4);
+  EXPECT_EQ(a.swarm.start.positions_W, b.swarm.start.positions_W);
+  EXPECT_NE(a.swarm.start.positions_W, c.swarm.start.positions_W);
+  const StartSpec& st = a.swarm.start;
+  ASSERT_EQ(static_cast<int>(st.positions_W.size()), a.swarm.count);
+  for (std::size_t i = 0; i < st.positions_W.size(); ++i) {
+    const Vec3 u = (st.positions_W[i] - st.region_center_W).cwiseQuotient(st.region_radii_m);
+    EXPECT_LE(u.squaredNorm(), 1.0 + 1e-12) << "UAV " << i << " starts outside the region";
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_GE((st.positions_W[i] - st.positions_W[j]).norm(), st.min_spacing_m) << i << ", " << j;
+  }
+}
+
+}  // namespace
+}  // namespace uvswarm::sim

@@ -1,0 +1,117 @@
+// The simulator: determinism across thread counts, no allocation in the step loop, contacts.
+#include "uvswarm/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <new>
+
+// Counts every allocation of this test binary, to check the step loop makes none.
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace uvswarm::sim {
+namespace {
+
+std::string write_scenario(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kForty = R"(
+name: forty
+duration: 20
+seed: 7
+world:
+  cylinders:
+    - {center: [20, 0], radius: 0.3}
+    - {center: [22, 5], radius: 0.3}
+  walls:
+    - {from: [30, -10], to: [30, -3], thickness: 0.4}
+swarm:
+  count: 40
+  start: {center: [0, 0, 6], radii: [12, 12, 3], min_spacing: 2.5}
+  goal: [40, 0, 6]
+perception:
+  neighbors: {model: noisy, sigma_r: 0.3, sigma_azimuth: 0.05, dropout: 0.1}
+)";
+
+TEST(Simulator, BitIdenticalForOneAndTwoThreads) {
+  const Scenario s = load_scenario(write_scenario("forty", kForty), {});
+  ASSERT_GE(s.swarm.count, 32);  // Enough agents for the thread pool to be used.
+  Simulator one(s, 1), two(s, 2);
+  for (int k = 0; k < 600; ++k) {
+    one.step();
+    two.step();
+  }
+  for (int i = 0; i < s.swarm.count; ++i) {
+    // Bitwise equality, not a tolerance: each agent's arithmetic is the same whoever runs it.
+    EXPECT_EQ(one.state().p_W[i], two.state().p_W[i]) << "agent " << i;
+    EXPECT_EQ(one.state().v_W[i], two.state().v_W[i]) << "agent " << i;
+  }
+}
+
+TEST(Simulator, StepLoopDoesNotAllocateOnceWarm) {
+  for (const char* model : {"ideal", "noisy"}) {
+    const Scenario s =
+        load_scenario(write_scenario("forty", kForty), {std::string("perception.neighbors.model=") + model});
+    Simulator sim(s, 2);
+    for (int k = 0; k < 300; ++k) sim.step();  // Warm-up: containers reach their working size.
+    const long before = g_allocations.load();
+    for (int k = 0; k < 300; ++k) sim.step();
+    EXPECT_EQ(g_allocations.load() - before, 0) << model;
+  }
+}
+
+TEST(Simulator, CountsAHeadOnCollisionOnce) {
+  // Two UAVs driven at each other by their goals with no separation at all.
+  const Scenario s = load_scenario(write_scenario("headon", R"(
+name: headon
+duration: 12
+swarm:
+  start: {positions: [[0, 0, 5], [10, 0, 5]]}
+  goals: [[10, 0, 5]]
+  goal_radius: 0.5
+  model: {separation_weight: 0, cohesion_weight: 0, alignment_weight: 0}
+)"),
+                                   {});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();
+  EXPECT_EQ(r.collisions_uav_uav, 1);
+  EXPECT_LT(r.min_uav_distance_m, 2 * s.swarm.body_radius_m);
+}
+
+TEST(Simulator, KinematicFlightRespectsSpeedAndAcceleration) {
+  const Scenario s = load_scenario(write_scenario("solo", R"(
+name: solo
+duration: 10
+swarm:
+  start: {positions: [[0, 0, 5]]}
+  goal: [100, 0, 5]
+  model: {max_speed: 3}
+flight: {max_speed: 2.5, max_accel: 1.0}
+)"),
+                                   {});
+  Simulator sim(s, 1);
+  Vec3 v_prev = Vec3::Zero();
+  for (int k = 0; k < 1000; ++k) {
+    sim.step();
+    const Vec3 v = sim.state().v_W[0];
+    EXPECT_LE(v.norm(), 2.5 + 1e-12);
+    EXPECT_LE((v - v_prev).norm() / s.dt_s, 1.0 + 1e-9);
+    v_prev = v;
+  }
+  EXPECT_NEAR(sim.state().v_W[0].norm(), 2.5, 1e-9);  // Cruising at the vehicle limit after 10 s.
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
