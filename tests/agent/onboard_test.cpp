@@ -323,11 +323,14 @@ TEST(Onboard, ModelRunsAtItsOwnRate) {
 }
 
 TEST(Onboard, ObstaclesBecomeVirtualParticlesAndPersist) {
-  // Yaw 0, own velocity (1,2,0). Circle c = (4,0,0), r = 1 -> particle x = (3,0,0), v = (0,0.5,0)
-  // (eqs. (10)-(11)); a circle the agent is inside (|c| <= r) is skipped. Line n = (0,1,0),
-  // p_hat = (0,-3,0) -> x = (0,-3,0), v = (1,0,0)/3.
+  // Yaw 0, own velocity (1,2,0), no margin. Circle c = (4,0,0), r = 1 -> particle x = (3,0,0),
+  // v = (1/4)(0,2,0) = (0,0.5,0) (eqs. (10)-(11)). Line n = (0,1,0), p_hat = (0,-3,0) -> x = (0,-3,0),
+  // v = (1,0,0)/3 (eqs. (12)-(13)). A circle the agent is inside (c = (0.2,0,0), r = 0.5) is held
+  // 0.05 m away on the right side: r' = 0.2 - 0.05 = 0.15, x = (1 - 0.75) c = (0.05,0,0),
+  // v = 0.75 (0,2,0) = (0,1.5,0); it still pushes the agent out, along -x.
   AgentConfig cfg = base_config();
   cfg.base_rate_hz = 10.0;
+  cfg.obstacle_margin_m = 0.0;
   Onboard ob(cfg);
   const OwnState own{{0, 0, 0}, {1, 2, 0}, 0.0};
   SensorFrame f = frame_at(0.0, own);
@@ -335,18 +338,37 @@ TEST(Onboard, ObstaclesBecomeVirtualParticlesAndPersist) {
   f.circles = {ObstacleCircle{{4, 0, 0}, 1.0}, ObstacleCircle{{0.2, 0, 0}, 0.5}};
   f.lines = {ObstacleLine{{0, 1, 0}, {0, -3, 0}}};
   ob.step(f);
-  EXPECT_EQ(ob.trace().obstacles, 2);
-  const std::vector<swarm::VirtualParticle> expected{{{3, 0, 0}, {0, 0.5, 0}}, {{0, -3, 0}, Vec3(1, 0, 0) / 3.0}};
+  EXPECT_EQ(ob.trace().obstacles, 3);
+  const std::vector<swarm::VirtualParticle> expected{
+      {{3, 0, 0}, {0, 0.5, 0}}, {{0.05, 0, 0}, {0, 1.5, 0}}, {{0, -3, 0}, Vec3(1, 0, 0) / 3.0}};
+  // 1e-12: closed-form arithmetic.
   expect_near(ob.trace().out.f_n, swarm::obstacle_force(expected, cfg.model), 1e-12);
 
   // No new perception output: the last one is kept.
   ob.step(frame_at(0.1, own));
-  EXPECT_EQ(ob.trace().obstacles, 2);
+  EXPECT_EQ(ob.trace().obstacles, 3);
   // A new, empty output: no obstacles.
   SensorFrame empty = frame_at(0.2, own);
   empty.obstacles_updated = true;
   ob.step(empty);
   EXPECT_EQ(ob.trace().obstacles, 0);
+}
+
+TEST(Onboard, ObstacleMarginInflatesObstacles) {
+  // Margin 0.5 m. Circle c = (4,0,0), r = 1 -> r' = 1.5: x = (1 - 1.5/4) c = (2.5,0,0),
+  // v = (1.5/4)(0,2,0) = (0,0.75,0). Line n = (0,1,0) at distance 3 -> moved 0.5 toward us:
+  // p = (0,-2.5,0), x = (0,-2.5,0), v = (1,0,0)/2.5 = (0.4,0,0).
+  AgentConfig cfg = base_config();
+  cfg.obstacle_margin_m = 0.5;
+  Onboard ob(cfg);
+  SensorFrame f = frame_at(0.0, OwnState{{0, 0, 0}, {1, 2, 0}, 0.0});
+  f.obstacles_updated = true;
+  f.circles = {ObstacleCircle{{4, 0, 0}, 1.0}};
+  f.lines = {ObstacleLine{{0, 1, 0}, {0, -3, 0}}};
+  ob.step(f);
+  ASSERT_EQ(ob.trace().obstacles, 2);
+  const std::vector<swarm::VirtualParticle> expected{{{2.5, 0, 0}, {0, 0.75, 0}}, {{0, -2.5, 0}, {0.4, 0, 0}}};
+  expect_near(ob.trace().out.f_n, swarm::obstacle_force(expected, cfg.model), 1e-12);
 }
 
 TEST(Onboard, LostNeighborIsForgotten) {

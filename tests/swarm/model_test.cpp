@@ -93,7 +93,7 @@ TEST(Repulsion, PrintedProfileIsKappaTimesX) {
 }
 
 TEST(Repulsion, ZeroBeyondRadiusAndAtZero) {
-  for (RepulsionProfile prof : {RepulsionProfile::kPrinted, RepulsionProfile::kHoldPeak}) {
+  for (RepulsionProfile prof : {RepulsionProfile::kPrinted, RepulsionProfile::kHoldPeak, RepulsionProfile::kUnit}) {
     EXPECT_EQ(repulsion({16, 0, 0}, 16.0, prof), Vec3::Zero()) << to_string(prof);
     EXPECT_EQ(repulsion({0, 20, 0}, 16.0, prof), Vec3::Zero()) << to_string(prof);
     EXPECT_EQ(repulsion(Vec3::Zero(), 16.0, prof), Vec3::Zero()) << to_string(prof);
@@ -109,6 +109,15 @@ TEST(Repulsion, HoldPeakKeepsThePeakInsideAQuarterRadius) {
   // Beyond r/4 it is the printed curve: |x| = 9 -> 3 - 9/4 = 0.75.
   expect_near(repulsion({0, 9, 0}, 16.0, hold), {0, 0.75, 0}, kTol);
   expect_near(repulsion({0, 9, 0}, 16.0, RepulsionProfile::kPrinted), {0, 0.75, 0}, kTol);
+}
+
+TEST(Repulsion, UnitProfileIsKappaAlongTheDirection) {
+  // kappa times the unit vector: |x| = 4 -> 0.25 along x; |x| = 0.25 -> 1.75; |x| = 1 -> 0.75,
+  // the same as the printed form at 1 m.
+  const RepulsionProfile unit = RepulsionProfile::kUnit;
+  expect_near(repulsion({0, 4, 0}, 16.0, unit), {0, 0.25, 0}, kTol);
+  expect_near(repulsion({0, 0, -0.25}, 16.0, unit), {0, 0, -1.75}, kTol);
+  expect_near(repulsion({1, 0, 0}, 16.0, unit), repulsion({1, 0, 0}, 16.0, RepulsionProfile::kPrinted), kTol);
 }
 
 // =============================================================================================
@@ -340,6 +349,70 @@ TEST(ObstacleForce, MeanDilutesANearObstacleWithFarOnes) {
 }
 
 // =============================================================================================
+// Circulation extension (circulation_force, circulation_side)
+
+TEST(CirculationForce, HandExample) {
+  // R_o = 16: the printed repulsion peaks at d = 4 with |.| = 2 - 1 = 1, so proximity = |repulsion|/1.
+  //   A at (4,0,0): proximity 1, toward (1,0,0), ccw tangent z x (-toward) = (0,-1,0).
+  //   B at (0,9,0): |repulsion| = 3 - 9/4 = 0.75 -> proximity 0.75, toward (0,1,0), tangent (1,0,0).
+  // Goal force g = (0.1, 0.2, 0): pushes into A by g.toward = 0.1, into B by 0.2.
+  // Weight 3, sign +1: 3 * 1 * 0.1 (0,-1,0) + 3 * 0.75 * 0.2 (1,0,0) = (0.45, -0.3, 0).
+  ModelParams p = hand_params();
+  p.obstacle_circulation_weight = 3.0;
+  const std::vector<VirtualParticle> vps{{{4, 0, 0}, Vec3::Zero()}, {{0, 9, 0}, Vec3::Zero()}};
+  expect_near(circulation_force(vps, {0.1, 0.2, 0}, 1, p), {0.45, -0.3, 0}, kTol);
+  expect_near(circulation_force(vps, {0.1, 0.2, 0}, -1, p), {-0.45, 0.3, 0}, kTol);  // Clockwise.
+}
+
+TEST(CirculationForce, ZeroWhenOffOrNotBlocked) {
+  ModelParams p = hand_params();
+  p.obstacle_circulation_weight = 3.0;
+  const std::vector<VirtualParticle> a{{{4, 0, 0}, Vec3::Zero()}};
+  EXPECT_EQ(circulation_force(a, {0.2, 0, 0}, 0, p), Vec3::Zero());    // Sign 0: none.
+  EXPECT_EQ(circulation_force(a, {-0.2, 0, 0}, 1, p), Vec3::Zero());   // Goal away from it.
+  EXPECT_EQ(circulation_force(a, {0, 0.2, 0}, 1, p), Vec3::Zero());    // Goal beside it.
+  const std::vector<VirtualParticle> far{{{20, 0, 0}, Vec3::Zero()}};
+  EXPECT_EQ(circulation_force(far, {0.2, 0, 0}, 1, p), Vec3::Zero());  // Outside R_o.
+  p.obstacle_circulation_weight = 0.0;
+  EXPECT_EQ(circulation_force(a, {0.2, 0, 0}, 1, p), Vec3::Zero());    // Weight 0 (as printed).
+}
+
+TEST(CirculationForce, StepAddsItOnlyWithAGoal) {
+  // Particle A at (4,0,0) at rest: obstacle term -0.25 (4,0,0) = (-1,0,0). Goal (10,0,0): goal force
+  // (0.2,0,0); circulation 2 * 1 * 0.2 (0,-1,0) = (0,-0.4,0). f_n = (-0.8, -0.4, 0).
+  ModelParams p = hand_params();
+  p.obstacle_circulation_weight = 2.0;
+  const std::vector<VirtualParticle> a{{{4, 0, 0}, Vec3::Zero()}};
+  expect_near(step({}, a, {10, 0, 0}, true, p, 1).f_n, {-0.8, -0.4, 0}, kTol);
+  expect_near(step({}, a, {10, 0, 0}, false, p, 1).f_n, {-1, 0, 0}, kTol);
+}
+
+TEST(CirculationSide, ChoosesAndHoldsASide) {
+  ModelParams p = hand_params();
+  const std::vector<VirtualParticle> a{{{4, 0, 0}, Vec3::Zero()}};  // ccw tangent (0,-1,0)
+  const std::vector<VirtualParticle> far{{{20, 0, 0}, Vec3::Zero()}};
+  // Nothing inside R_o: 0, whatever the mode.
+  p.circulation_side = CirculationSide::kGoal;
+  EXPECT_EQ(circulation_side(1, far, {10, 5, 0}, true, p), 0);
+  EXPECT_EQ(circulation_side(0, {}, {10, 5, 0}, true, p), 0);
+  // kGoal, first contact: sine of the goal against the ccw tangent.
+  //   goal (10,-5,0): (0,-1,0).g/|g| = 5/sqrt 125 = 0.447 -> ccw, +1.
+  //   goal (10, 5,0): -0.447 < -0.25 -> clockwise, -1.
+  //   goal (10, 1,0): -0.0995, not clearly clockwise -> +1 (ties go ccw).
+  EXPECT_EQ(circulation_side(0, a, {10, -5, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(0, a, {10, 5, 0}, true, p), -1);
+  EXPECT_EQ(circulation_side(0, a, {10, 1, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(0, a, {10, 5, 0}, false, p), 1);  // No goal: ccw.
+  // Held while an obstacle stays inside R_o.
+  EXPECT_EQ(circulation_side(-1, a, {10, -5, 0}, true, p), -1);
+  EXPECT_EQ(circulation_side(1, a, {10, 5, 0}, true, p), 1);
+  // kCounterClockwise: always +1 near an obstacle.
+  p.circulation_side = CirculationSide::kCounterClockwise;
+  EXPECT_EQ(circulation_side(-1, a, {10, 5, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(0, a, {10, 5, 0}, true, p), 1);
+}
+
+// =============================================================================================
 // goal_velocity (v_n)
 
 TEST(GoalVelocity, ConstantSpeedFarAway) {
@@ -514,10 +587,47 @@ TEST(Params, PairEquilibriumIsWhereTheBoidsForceVanishes) {
   EXPECT_GT(boids_force(farther, p).x(), 0.0);
 }
 
-TEST(Params, TunedUsesTheNeighborReadingAndA3mSpacing) {
+TEST(Params, UnitProfileSpacingAndWeightAreInverse) {
+  // kUnit: w_c d = w_s kappa(d) (1 m), solved by bisection; w_s = w_c d / kappa(d).
+  for (double d : {0.8, 2.0, 4.0, 6.0}) {
+    ModelParams p;
+    p.neighbor_radius_m = 8.0;
+    p.cohesion_weight = 0.5;
+    p.repulsion_profile = RepulsionProfile::kUnit;
+    p.separation_weight = separation_weight_for_spacing(d, 8.0, 0.5, RepulsionProfile::kUnit);
+    // Hand: d = 4 -> kappa = 0.5 - 1/sqrt 8 = 0.14645, w_s = 0.5 * 4 / 0.14645 = 13.657.
+    if (d == 4.0) {
+      EXPECT_NEAR(p.separation_weight, 2.0 / (0.5 - 1.0 / std::sqrt(8.0)), kTol);
+    }
+    // 1e-9: 200 bisection halvings of (0, 8] reach double resolution; allow for the rounding of g(d).
+    EXPECT_NEAR(pair_equilibrium_spacing_m(p), d, 1e-9) << "d " << d;
+  }
+}
+
+TEST(Params, PairEquilibriumIsWhereTheBoidsForceVanishesForEveryProfile) {
+  // d* = 3 m with R_n = 8 (>= R_n/4 = 2, so kHoldPeak follows the printed curve there).
+  for (RepulsionProfile prof : {RepulsionProfile::kPrinted, RepulsionProfile::kHoldPeak, RepulsionProfile::kUnit}) {
+    ModelParams p = hand_params();
+    p.neighbor_radius_m = 8.0;
+    p.repulsion_profile = prof;
+    p.separation_weight = separation_weight_for_spacing(3.0, 8.0, p.cohesion_weight, prof);
+    const double d = pair_equilibrium_spacing_m(p);
+    EXPECT_NEAR(d, 3.0, 1e-9) << to_string(prof);
+    const std::vector<Neighbor> at{{{d, 0, 0}, Vec3::Zero()}};
+    EXPECT_NEAR(boids_force(at, p).norm(), 0.0, 1e-9) << to_string(prof);
+  }
+}
+
+TEST(Params, TunedIsSelfConsistent) {
+  // Whatever the tuned numbers are, they use the neighbor reading of eq. (2), and the separation
+  // weight is the one separation_weight_for_spacing gives for the tuned pair spacing.
   const ModelParams p = ModelParams::tuned();
   EXPECT_EQ(p.neighbor_velocity, NeighborVelocity::kNeighbor);
-  EXPECT_NEAR(pair_equilibrium_spacing_m(p), 3.0, kTol);
+  const double d = pair_equilibrium_spacing_m(p);
+  EXPECT_GT(d, 0.0);
+  EXPECT_LT(d, p.neighbor_radius_m);
+  EXPECT_NEAR(separation_weight_for_spacing(d, p.neighbor_radius_m, p.cohesion_weight, p.repulsion_profile),
+              p.separation_weight, 1e-9 * p.separation_weight);
 }
 
 TEST(Params, ToString) {
@@ -530,6 +640,9 @@ TEST(Params, ToString) {
   EXPECT_EQ(to_string(ObstacleAggregation::kNearest), "nearest");
   EXPECT_EQ(to_string(RepulsionProfile::kPrinted), "printed");
   EXPECT_EQ(to_string(RepulsionProfile::kHoldPeak), "hold_peak");
+  EXPECT_EQ(to_string(RepulsionProfile::kUnit), "unit");
+  EXPECT_EQ(to_string(CirculationSide::kGoal), "goal");
+  EXPECT_EQ(to_string(CirculationSide::kCounterClockwise), "ccw");
 }
 
 // =============================================================================================

@@ -15,21 +15,22 @@ ThreadPool::~ThreadPool() {
   for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::parallel_for(int n, const std::function<void(int, int)>& fn) {
+void ThreadPool::run(int n, Job job, void* ctx) {
   const int parts = size();
   if (parts == 1 || n < 2) {
-    fn(0, n);
+    job(ctx, 0, n);
     return;
   }
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job_ = &fn;
+    job_ = job;
+    ctx_ = ctx;
     job_n_ = n;
     pending_ = parts - 1;
     ++generation_;
   }
   start_cv_.notify_all();
-  fn(0, n / parts);  // The caller takes chunk 0.
+  job(ctx, 0, n / parts);  // The caller takes chunk 0.
   std::unique_lock<std::mutex> lock(mutex_);
   done_cv_.wait(lock, [this] { return pending_ == 0; });
   job_ = nullptr;
@@ -38,7 +39,8 @@ void ThreadPool::parallel_for(int n, const std::function<void(int, int)>& fn) {
 void ThreadPool::worker(int index) {
   long seen = 0;
   for (;;) {
-    const std::function<void(int, int)>* job;
+    Job job;
+    void* ctx;
     int n;
     {
       std::unique_lock<std::mutex> lock(mutex_);
@@ -46,11 +48,12 @@ void ThreadPool::worker(int index) {
       if (stop_) return;
       seen = generation_;
       job = job_;
+      ctx = ctx_;
       n = job_n_;
     }
     const int parts = size();
     const long begin = static_cast<long>(n) * index / parts, end = static_cast<long>(n) * (index + 1) / parts;
-    (*job)(static_cast<int>(begin), static_cast<int>(end));
+    job(ctx, static_cast<int>(begin), static_cast<int>(end));
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (--pending_ == 0) done_cv_.notify_one();
