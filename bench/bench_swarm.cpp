@@ -37,3 +37,25 @@ static void BM_GridBuildQuery(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_GridBuildQuery)->Arg(100)->Arg(1000)->Arg(10000);
+
+// One base tick of the whole simulator (sensing, onboard software, kinematic flight, contacts)
+// for N UAVs in open space, ideal neighbors within 8 m, on the caller's thread.
+static void BM_SimulatorTick(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::string path = "/tmp/uvswarm_bench_tick.yaml";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    const double r = 3.0 * std::cbrt(static_cast<double>(n));
+    std::fprintf(f,
+                 "name: bench\nduration: 1000\nswarm:\n  count: %d\n  start: {center: [0, 0, 20], radii: [%g, %g, %g], "
+                 "min_spacing: 3.0}\n  goal: [200, 0, 20]\nperception:\n  neighbors: {model: ideal, range: 8.0}\n",
+                 n, 2 * r, 2 * r, r);
+    std::fclose(f);
+  }
+  const auto scenario = uvswarm::sim::load_scenario(path, {});
+  uvswarm::sim::Simulator sim(scenario, 1);
+  for (int k = 0; k < 50; ++k) sim.step();  // Warm-up.
+  for (auto _ : state) sim.step();
+  state.SetItemsProcessed(state.iterations() * n);  // agent-ticks
+}
+BENCHMARK(BM_SimulatorTick)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);

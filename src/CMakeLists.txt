@@ -1,5 +1,5 @@
-# One library per module (DESIGN §3); dependencies point one way:
-# geometry <- world <- swarm <- agent <- sim <- cli. agent does not link sim or world:
+# One library per module (DESIGN §3); dependencies point one way (as linked below):
+# geometry <- {world, swarm}; swarm <- agent; {agent, world} <- sim <- cli. agent links neither sim nor world:
 # the onboard software cannot reach the truth (DESIGN §2).
 
 add_library(uvswarm_geometry uvswarm/geometry/shapes.cpp)

@@ -153,7 +153,10 @@ std::string csv_cell(const nlohmann::ordered_json& v) {
   if (v.is_null()) return "";
   if (v.is_string()) {
     const std::string s = v.get<std::string>();
-    return s.find_first_of(",\"") == std::string::npos ? s : "\"" + s + "\"";
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string quoted = "\"";
+    for (char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return quoted + "\"";
   }
   return v.dump();
 }
@@ -209,16 +212,19 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   std::string csv;
   for (const auto& a : axes) csv += a.key + ",";
   csv += "seed";
-  std::vector<std::pair<std::string, nlohmann::ordered_json>> flat;
-  sim::flatten_json(results.front(), "", flat);
-  for (const auto& [k, v] : flat) csv += "," + k;
+  // The summary's own "seed" is the sweep's seed column already.
+  const auto summary_fields = [](const nlohmann::ordered_json& j) {
+    std::vector<std::pair<std::string, nlohmann::ordered_json>> flat;
+    sim::flatten_json(j, "", flat);
+    std::erase_if(flat, [](const auto& kv) { return kv.first == "seed"; });
+    return flat;
+  };
+  for (const auto& [k, v] : summary_fields(results.front())) csv += "," + k;
   csv += "\n";
   for (std::size_t k = 0; k < jobs_list.size(); ++k) {
     for (const auto& v : jobs_list[k].values) csv += csv_cell(v) + ",";
     csv += std::to_string(jobs_list[k].seed);
-    flat.clear();
-    sim::flatten_json(results[k], "", flat);
-    for (const auto& [key, v] : flat) csv += "," + csv_cell(v);
+    for (const auto& [key, v] : summary_fields(results[k])) csv += "," + csv_cell(v);
     csv += "\n";
   }
   write_text(dir.path() + "/sweep.csv", csv);
@@ -255,6 +261,14 @@ int main(int argc, char** argv) {
   CLI::App app{"uvswarm: decentralized UAV swarms without communication, localizing each other with UV vision.\n"
                "Docs: README.md, docs/scenarios.md (scenario keys), docs/ARCHITECTURE.md."};
   app.require_subcommand(1);
+  app.footer(
+      "\nExamples:\n"
+      "  uvswarm run scenarios/forest_9.yaml --out results/forest_9\n"
+      "  uvswarm run scenarios/open_4.yaml --seed 3 --set perception.neighbors.model=noisy \\\n"
+      "      --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05\n"
+      "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
+      "Exit status: 0 when the run completed (collisions are results), 2 on bad input\n"
+      "(one line: file:line:col: message), 1 when the output could not be written.");
   app.set_version_flag("--version", "uvswarm 0.1");
 
   std::string scenario, out, seed_text, seeds_text;
@@ -264,6 +278,8 @@ int main(int argc, char** argv) {
 
   auto* run = app.add_subcommand("run", "Run one scenario; write DIR/summary.json, metrics.csv, trajectories.csv.");
   run->add_option("scenario", scenario, "Scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
+  run->footer("\nWrites summary.json, metrics.csv, trajectories.csv and world.json; shows a progress bar on a\n"
+              "terminal. Any scalar of the scenario can be set with --set dotted.key=value.");
   run->add_option("--out", out, "Output directory (default: results/<scenario name>); replaced whole on success");
   run->add_option("--seed", seed_text, "Seed of every random stream (overrides the file's 'seed')");
   run->add_option("--set", sets, "Override a scenario key, e.g. --set perception.neighbors.model=noisy (repeatable)");

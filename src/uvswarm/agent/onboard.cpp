@@ -2,12 +2,15 @@
 
 #include <cmath>
 
+#include "uvswarm/geometry/check.hpp"
+
 namespace uvswarm::agent {
 
 using geometry::rotate_yaw;
 using geometry::unrotate_yaw;
 
 Onboard::Onboard(AgentConfig config) : config_(std::move(config)), tracker_(config_.tracker) {
+  UVSWARM_CHECK(config_.model.rate_hz > 0.0 && config_.base_rate_hz > 0.0, "positive rates");
   const auto n = static_cast<std::size_t>(std::ceil(config_.own_history_s * config_.base_rate_hz)) + 2;
   history_t_s_.assign(n, -1e300);
   history_.assign(n, OwnState{});

@@ -11,13 +11,17 @@ PairStats pair_distances(const std::vector<Vec3>& p) {
   const std::size_t n = p.size();
   if (n < 2) return s;
   double sum = 0.0, min2 = std::numeric_limits<double>::infinity();
+  std::vector<double> nearest2(n, std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
       const double d2 = (p[i] - p[j]).squaredNorm();
       min2 = std::min(min2, d2);
+      nearest2[i] = std::min(nearest2[i], d2);
+      nearest2[j] = std::min(nearest2[j], d2);
       sum += std::sqrt(d2);
     }
   s.min_m = std::sqrt(min2);
+  for (double d2 : nearest2) s.mean_nearest_m += std::sqrt(d2) / static_cast<double>(n);
   s.mean_m = sum / (0.5 * static_cast<double>(n) * static_cast<double>(n - 1));
   return s;
 }

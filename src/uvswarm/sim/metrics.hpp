@@ -10,6 +10,7 @@ namespace uvswarm::sim::metrics {
 struct PairStats {
   double min_m = 0.0;    ///< Minimum pairwise distance, m (+inf for fewer than 2 UAVs).
   double mean_m = 0.0;   ///< Mean over all pairs, m (0 for fewer than 2 UAVs).
+  double mean_nearest_m = 0.0;  ///< Mean over UAVs of the distance to the nearest other UAV, m (0 below 2 UAVs).
 };
 
 /// Exact minimum and mean over all pairs (O(n^2); called at the metrics rate).

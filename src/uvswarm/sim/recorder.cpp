@@ -23,7 +23,7 @@ CsvRecorder::CsvRecorder(const std::string& dir) : dir_(dir) {
   metrics_ = open_or_throw(dir + "/metrics.csv");
   std::fputs("t_s,agent,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,yaw_rad\n", traj_);
   std::fputs("t_s,mean_uav_distance_m,min_uav_distance_m,min_obstacle_distance_m,deviation_energy,order,union,"
-             "connectivity,goal_reached_fraction\n",
+             "connectivity,goal_reached_fraction,mean_nearest_neighbor_m\n",
              metrics_);
 }
 
@@ -47,8 +47,9 @@ void CsvRecorder::on_metrics(const MetricsRow& r) {
   if (r.union_value) std::snprintf(uni, sizeof uni, "%.6g", *r.union_value);
   if (r.connectivity) std::snprintf(conn, sizeof conn, "%.6g", *r.connectivity);
   if (std::isfinite(r.min_obstacle_distance_m)) std::snprintf(obs, sizeof obs, "%.4f", r.min_obstacle_distance_m);
-  std::fprintf(metrics_, "%.3f,%.4f,%.4f,%s,%.6g,%.6g,%s,%s,%.6g\n", r.t_s, r.mean_uav_distance_m,
-               r.min_uav_distance_m, obs, r.deviation_energy, r.order, uni, conn, r.goal_reached_fraction);
+  std::fprintf(metrics_, "%.3f,%.4f,%.4f,%s,%.6g,%.6g,%s,%s,%.6g,%.4f\n", r.t_s, r.mean_uav_distance_m,
+               r.min_uav_distance_m, obs, r.deviation_energy, r.order, uni, conn, r.goal_reached_fraction,
+               r.mean_nearest_neighbor_m);
 }
 
 void CsvRecorder::close() {
@@ -84,6 +85,7 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
   j["order"] = r.order;
   j["deviation_energy"] = r.deviation_energy;
   j["lattice_spacing_m"] = r.lattice_spacing_m;
+  j["settled_spacing_m"] = r.settled_spacing_m;
   j["perception"] = {{"neighbors", to_string(s.neighbors.model)}, {"obstacles", to_string(s.obstacles.model)}};
   j["flight"] = to_string(s.flight.model);
   j["communication"] = false;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "uvswarm/geometry/check.hpp"
 #include "uvswarm/sim/metrics.hpp"
 
 namespace uvswarm::sim {
@@ -30,6 +31,8 @@ Simulator::Simulator(const Scenario& sc, int threads)
       neighbor_period_ticks_(period_ticks(sc.neighbors.rate_hz, sc.dt_s)),
       obstacle_period_ticks_(period_ticks(sc.obstacles.rate_hz, sc.dt_s)) {
   const int n = sc.swarm.count;
+  UVSWARM_CHECK(static_cast<int>(sc.swarm.start.positions_W.size()) == n, "one start position per UAV");
+  UVSWARM_CHECK(sc.dt_s > 0.0 && sc.neighbors.rate_hz > 0.0 && sc.obstacles.rate_hz > 0.0, "validated rates");
   state_.p_W = sc.swarm.start.positions_W;
   state_.v_W.assign(n, Vec3::Zero());
   state_.yaw_rad.assign(n, sc.swarm.start.yaw_rad);
@@ -180,6 +183,7 @@ MetricsRow Simulator::compute_metrics(bool costly) {
   const metrics::PairStats ps = metrics::pair_distances(p);
   row.mean_uav_distance_m = ps.mean_m;
   row.min_uav_distance_m = ps.min_m;
+  row.mean_nearest_neighbor_m = ps.mean_nearest_m;
   summary_.min_uav_distance_m = std::min(summary_.min_uav_distance_m, ps.min_m);
   row.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
   for (const Vec3& q : p) row.min_obstacle_distance_m = std::min(row.min_obstacle_distance_m, obstacles_.nearest_distance(q));
@@ -206,8 +210,8 @@ RunSummary Simulator::run(RunObserver* obs) {
   const long trajectory_period = period_ticks(sc_.output.trajectory_rate_hz, sc_.dt_s);
   const long progress_period = std::max(1L, total_ticks / 200);
   const std::size_t n_goals = sc_.swarm.goals_W.size();
-  double order_sum = 0.0, energy_sum = 0.0, mean_sum = 0.0;
-  long samples = 0;
+  double order_sum = 0.0, energy_sum = 0.0, mean_sum = 0.0, settled_sum = 0.0;
+  long samples = 0, settled_samples = 0;
   for (;;) {
     const long k = state_.tick;
     if (k % trajectory_period == 0 && obs) obs->on_trajectory(state_);
@@ -217,6 +221,10 @@ RunSummary Simulator::run(RunObserver* obs) {
       energy_sum += row.deviation_energy;
       mean_sum += row.mean_uav_distance_m;
       ++samples;
+      if (k >= 0.8 * static_cast<double>(total_ticks)) {
+        settled_sum += row.mean_nearest_neighbor_m;
+        ++settled_samples;
+      }
       if (obs) obs->on_metrics(row);
     }
     if (n_goals > 0 && !summary_.time_to_goal_s &&
@@ -231,6 +239,7 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.order = samples ? order_sum / samples : 0.0;
   summary_.deviation_energy = samples ? energy_sum / samples : 0.0;
   summary_.mean_uav_distance_m = samples ? mean_sum / samples : 0.0;
+  summary_.settled_spacing_m = settled_samples ? settled_sum / settled_samples : 0.0;
   long reached = 0;
   for (int g : goals_reached_) reached += g;
   summary_.goal_reached_fraction =

@@ -29,6 +29,7 @@ struct MetricsRow {
   double t_s = 0.0;
   double mean_uav_distance_m = 0.0;    ///< Mean over all pairs, m.
   double min_uav_distance_m = 0.0;     ///< Minimum over all pairs, m.
+  double mean_nearest_neighbor_m = 0.0;  ///< Mean over UAVs of the distance to the nearest other UAV, m.
   double min_obstacle_distance_m = 0.0;///< Minimum over UAVs of the distance to an obstacle solid, m.
   double deviation_energy = 0.0;       ///< Normalized alpha-lattice deviation energy.
   double order = 0.0;                  ///< SwarmLab order.
@@ -49,6 +50,7 @@ struct RunSummary {
   double order = 0.0;                ///< Time average of the order metric.
   double deviation_energy = 0.0;     ///< Time average of the deviation energy.
   double lattice_spacing_m = 0.0;    ///< d used by the deviation energy, m.
+  double settled_spacing_m = 0.0;    ///< Measured spacing: mean nearest-neighbor distance over the last 20 % of the run, m.
   double sim_time_s = 0.0;
   int numerical_warnings = 0;        ///< Non-finite commands replaced by hover (agent-ticks).
 };
@@ -92,7 +94,6 @@ class Simulator {
   struct Pending { double deliver_t_s; agent::NeighborDetection det; };
   std::vector<std::vector<Pending>> pending_;   // Detections in flight (latency), per agent.
   std::vector<std::vector<agent::NeighborDetection>> scratch_;  // Per agent.
-  std::vector<Vec3> p_measured_W_;              // Positions the last neighbor tick measured.
   UniformGrid perception_grid_, contact_grid_, metric_grid_;
   long neighbor_period_ticks_, obstacle_period_ticks_;
 

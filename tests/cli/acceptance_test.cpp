@@ -1,0 +1,111 @@
+// The foundation issue's acceptance, run through the CLI as a user would:
+// - the five paper scenarios, ideal and noisy neighbors (sigma_r = 0.3 m, sigma_azimuth = 0.05 rad),
+//   seeds 1-10: no collision, every goal reached, min_uav_distance_m >= 1.5;
+// - figure 11's trend: min_uav_distance_m falls as sigma_r grows (forest_9, seeds 1-5).
+// UVSWARM_QUICK=1 (the sanitizer build) runs seeds 1-2 only.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSourceDir = UVSWARM_SOURCE_DIR;
+
+bool quick() {
+  const char* q = std::getenv("UVSWARM_QUICK");
+  return q != nullptr && std::string(q) == "1";
+}
+
+using Row = std::map<std::string, std::string>;
+
+// Reads sweep.csv (no quoted cells in the fields used here).
+std::vector<Row> read_csv(const fs::path& path) {
+  std::ifstream f(path);
+  std::vector<Row> rows;
+  std::string line;
+  std::vector<std::string> header;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  if (std::getline(f, line)) header = split(line);
+  while (std::getline(f, line)) {
+    const auto cells = split(line);
+    Row r;
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r[header[i]] = cells[i];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<Row> sweep(const std::string& scenario, const std::string& args, const std::string& tag) {
+  const fs::path out = fs::path(::testing::TempDir()) / ("acceptance-" + tag);
+  const std::string cmd = std::string(UVSWARM_CLI) + " sweep " + kSourceDir + "/scenarios/" + scenario + ".yaml " +
+                          args + " --quiet --out " + out.string();
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  auto rows = read_csv(out / "sweep.csv");
+  fs::remove_all(out);
+  return rows;
+}
+
+struct Case {
+  std::string scenario;
+  bool noisy;
+};
+
+class PaperScenario : public ::testing::TestWithParam<Case> {};
+
+TEST_P(PaperScenario, NoCollisionEveryGoalSafeSpacing) {
+  const Case c = GetParam();
+  const std::string seeds = quick() ? "1..2" : "1..10";
+  std::string args = "--seeds " + seeds;
+  if (c.noisy)
+    args += " --set perception.neighbors.model=noisy --set perception.neighbors.sigma_r=0.3"
+            " --set perception.neighbors.sigma_azimuth=0.05";
+  const auto rows = sweep(c.scenario, args, c.scenario + (c.noisy ? "-noisy" : "-ideal"));
+  ASSERT_EQ(rows.size(), quick() ? 2u : 10u);
+  for (const Row& r : rows) {
+    const std::string where = c.scenario + (c.noisy ? " noisy" : " ideal") + " seed " + r.at("seed");
+    EXPECT_EQ(r.at("perception.neighbors"), c.noisy ? "noisy" : "ideal") << where;
+    EXPECT_EQ(r.at("collisions.uav_uav"), "0") << where;
+    EXPECT_EQ(r.at("collisions.uav_obstacle"), "0") << where;
+    EXPECT_EQ(std::stod(r.at("goal_reached_fraction")), 1.0) << where;
+    EXPECT_FALSE(r.at("time_to_goal_s").empty()) << where;
+    EXPECT_GE(std::stod(r.at("min_uav_distance_m")), 1.5) << where;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Acceptance, PaperScenario,
+                         ::testing::Values(Case{"narrow_passage_5", false}, Case{"narrow_passage_5", true},
+                                           Case{"wall_6", false}, Case{"wall_6", true}, Case{"forest_9", false},
+                                           Case{"forest_9", true}, Case{"forest_3", false}, Case{"forest_3", true},
+                                           Case{"open_4", false}, Case{"open_4", true}),
+                         [](const ::testing::TestParamInfo<Case>& p) { return p.param.scenario + (p.param.noisy ? "_noisy" : "_ideal"); });
+
+TEST(Figure11Trend, MinDistanceFallsAsRangeNoiseGrows) {
+  if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: the trend needs the full seed set";
+  const auto rows = sweep("forest_9", "--grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5"
+                                      " --set perception.neighbors.model=noisy", "trend");
+  ASSERT_EQ(rows.size(), 20u);
+  std::map<double, double> mean;
+  for (const Row& r : rows) mean[std::stod(r.at("perception.neighbors.sigma_r"))] += std::stod(r.at("min_uav_distance_m")) / 5;
+  // Falling from sigma 0 to 1 and 2, and from 0.5 to 2; 0 and 0.5 are within the seeds' spread.
+  EXPECT_LT(mean[1.0], mean[0.0]);
+  EXPECT_LT(mean[2.0], mean[0.0]);
+  EXPECT_LT(mean[2.0], mean[0.5]);
+  for (const auto& [sigma, m] : mean) std::printf("sigma_r %.1f m: mean min_uav_distance_m %.3f\n", sigma, m);
+}
+
+}  // namespace
