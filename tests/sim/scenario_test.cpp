@@ -23,15 +23,7 @@ const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 const std::string kOpen4 = kSourceDir + "/scenarios/open_4.yaml";
 const std::string kForest9 = kSourceDir + "/scenarios/forest_9.yaml";
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError was thrown";
-  return "";
-}
+using test::error_of;
 
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

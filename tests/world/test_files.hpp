@@ -5,8 +5,11 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <string>
+
+#include "uvswarm/world/yaml_reader.hpp"
 
 namespace uvswarm::test {
 
@@ -45,5 +48,16 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+/// The message of the InputError `f` throws ("" and a test failure if it throws nothing).
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const world::InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError was thrown";
+  return "";
+}
 
 }  // namespace uvswarm::test

@@ -17,16 +17,7 @@ namespace {
 
 using test::ScratchDir;
 
-// The message of the InputError `f` throws ("" and a test failure if it throws nothing).
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError was thrown";
-  return "";
-}
+using test::error_of;
 
 // Splits "file:line:col: rest" after checking that it starts with `file:line:` and a column
 // number; returns the column (0 on mismatch) and sets `rest`.
