@@ -66,11 +66,12 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
-  const auto num = [&](const char* k) -> std::string {
+  // A number with its unit, or "none" (null: no obstacle in range, goal not reached).
+  const auto num = [&](const char* k, const char* unit = "") -> std::string {
     const auto& v = j[k];
     if (v.is_null()) return "none";
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.2f", v.get<double>());
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.2f%s", v.get<double>(), unit);
     return buf;
   };
   std::printf("%s (seed %llu, %d UAVs, neighbors %s, obstacles %s, flight %s)\n", j["scenario"].get<std::string>().c_str(),
@@ -79,10 +80,10 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
               j["perception"]["obstacles"].get<std::string>().c_str(), j["flight"].get<std::string>().c_str());
   std::printf("  collisions: %d UAV-UAV, %d UAV-obstacle\n", j["collisions"]["uav_uav"].get<int>(),
               j["collisions"]["uav_obstacle"].get<int>());
-  std::printf("  min UAV distance %s m, mean %s m, min obstacle distance %s m\n", num("min_uav_distance_m").c_str(),
-              num("mean_uav_distance_m").c_str(), num("min_obstacle_distance_m").c_str());
-  std::printf("  goals reached %.0f %%, time to goal %s s, order %s, deviation energy %s\n",
-              100.0 * j["goal_reached_fraction"].get<double>(), num("time_to_goal_s").c_str(), num("order").c_str(),
+  std::printf("  min UAV distance %s, mean %s, min obstacle distance %s\n", num("min_uav_distance_m", " m").c_str(),
+              num("mean_uav_distance_m", " m").c_str(), num("min_obstacle_distance_m", " m").c_str());
+  std::printf("  goals reached %.0f %%, time to goal %s, order %s, deviation energy %s\n",
+              100.0 * j["goal_reached_fraction"].get<double>(), num("time_to_goal_s", " s").c_str(), num("order").c_str(),
               num("deviation_energy").c_str());
   std::printf("  %.1f s simulated in %.2f s: %.1fx real time\n", j["sim_time_s"].get<double>(),
               j["wall_time_s"].get<double>(), j["realtime_factor"].is_null() ? 0.0 : j["realtime_factor"].get<double>());
