@@ -26,6 +26,12 @@ endif()
 if(UVSWARM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC's instrumentation makes these flow-based warnings fire on correct code (std::regex in
+  # libstdc++; a replacement operator delete calling free), and GCC documents that sanitizers
+  # raise their false-positive rate. Keep them as warnings, but not errors, in this build only.
+  if(UVSWARM_WERROR AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-error=maybe-uninitialized -Wno-error=mismatched-new-delete)
+  endif()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -33,6 +39,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Spectra (Debian: libspectra-dev) is header-only and ships no CMake package.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h)
+if(NOT SPECTRA_INCLUDE_DIR)
+  message(FATAL_ERROR "Spectra headers not found: run scripts/install-deps.sh (Debian package libspectra-dev)")
+endif()
 
 add_subdirectory(src)
 if(UVSWARM_BUILD_TESTS)

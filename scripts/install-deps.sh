@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   g++ make cmake ninja-build pkg-config   # toolchain
   libeigen3-dev                           # linear algebra
+  libspectra-dev                          # sparse eigenvalues (algebraic connectivity of large swarms)
   libyaml-cpp-dev                         # scenario files
   nlohmann-json3-dev                      # summary.json
   libcli11-dev                            # command line

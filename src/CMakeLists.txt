@@ -24,6 +24,7 @@ add_library(uvswarm_sim
   uvswarm/sim/thread_pool.cpp
   uvswarm/sim/recorder.cpp)
 target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
 add_executable(uvswarm cli/main.cpp cli/output_dir.cpp)
 target_link_libraries(uvswarm PRIVATE uvswarm_sim CLI11::CLI11)

@@ -69,6 +69,19 @@ TEST(Components, UnionAndConnectivity) {
   EXPECT_EQ(connectivity(split, 5.0, g2, c2), 0.0);
 }
 
+TEST(Components, SparseConnectivityMatchesDense) {
+  // A random geometric graph of 300 UAVs: the shift-and-invert path agrees with the dense one.
+  std::vector<Vec3> p;
+  for (int i = 0; i < 300; ++i)
+    p.emplace_back(std::fmod(i * 7.31, 30.0), std::fmod(i * 3.17, 30.0), std::fmod(i * 1.37, 6.0));
+  const auto g = grid_on(p, 8.0);
+  const int c = components(p, 8.0, g);
+  ASSERT_EQ(c, 1);
+  const double dense = connectivity(p, 8.0, g, c, 1000), sparse = connectivity(p, 8.0, g, c, 2);
+  EXPECT_GT(dense, 0.0);
+  EXPECT_NEAR(sparse, dense, 1e-8 * dense + 1e-12);  // Both converge to ~1e-10 relative.
+}
+
 TEST(UniformGrid, FindsExactlyThePointsWithinTheRadius) {
   std::vector<Vec3> p;
   for (int i = 0; i < 200; ++i) p.emplace_back(std::fmod(i * 7.31, 40.0), std::fmod(i * 3.17, 25.0), std::fmod(i * 1.3, 6.0));

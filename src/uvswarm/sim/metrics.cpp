@@ -1,6 +1,9 @@
 #include "uvswarm/sim/metrics.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
+#include <Spectra/MatOp/SparseSymShiftSolve.h>
+#include <Spectra/SymEigsShiftSolver.h>
 #include <limits>
 #include <numeric>
 
@@ -90,18 +93,41 @@ double union_metric(int n, int comps) {
   return n <= 1 ? 1.0 : static_cast<double>(n - comps) / static_cast<double>(n - 1);
 }
 
-double connectivity(const std::vector<Vec3>& p, double radius_m, const UniformGrid& grid, int comps) {
+double connectivity(const std::vector<Vec3>& p, double radius_m, const UniformGrid& grid, int comps, int dense_below) {
   const int n = static_cast<int>(p.size());
   if (n < 2 || comps > 1) return 0.0;
-  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+  if (n < dense_below) {
+    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      grid.for_each_within(p[i], radius_m, [&](int j) {
+        if (j == i) return;
+        L(i, j) = -1.0;
+        L(i, i) += 1.0;
+      });
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(L, Eigen::EigenvaluesOnly);
+    return std::max(0.0, solver.eigenvalues()[1]) / n;  // Ascending order: [0] is the zero mode.
+  }
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<double> degree(n, 0.0);
   for (int i = 0; i < n; ++i)
     grid.for_each_within(p[i], radius_m, [&](int j) {
       if (j == i) return;
-      L(i, j) = -1.0;
-      L(i, i) += 1.0;
+      entries.emplace_back(i, j, -1.0);
+      degree[i] += 1.0;
     });
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(L, Eigen::EigenvaluesOnly);
-  return std::max(0.0, solver.eigenvalues()[1]) / n;  // Ascending order: [0] is the zero mode.
+  for (int i = 0; i < n; ++i) entries.emplace_back(i, i, degree[i]);
+  Eigen::SparseMatrix<double> L(n, n);
+  L.setFromTriplets(entries.begin(), entries.end());
+  // L is positive semi-definite with one zero eigenvalue (connected): the two eigenvalues nearest
+  // a small negative shift are 0 and lambda_2, and L - shift I is positive definite.
+  constexpr double kShift = -1e-3;
+  Spectra::SparseSymShiftSolve<double> op(L);
+  Spectra::SymEigsShiftSolver<Spectra::SparseSymShiftSolve<double>> eigs(op, 2, std::min(n, 20), kShift);
+  eigs.init();
+  eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
+  if (eigs.info() != Spectra::CompInfo::Successful) return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::VectorXd values = eigs.eigenvalues();
+  return std::max(0.0, values.maxCoeff()) / n;
 }
 
 }  // namespace uvswarm::sim::metrics

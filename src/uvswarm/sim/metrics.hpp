@@ -33,7 +33,10 @@ int components(const std::vector<Vec3>& p_W, double radius_m, const UniformGrid&
 double union_metric(int n, int components);
 
 /// Algebraic connectivity lambda_2 of that graph's Laplacian divided by N (0 when disconnected).
-/// Dense eigenvalues: O(n^3); called at the connectivity rate.
-double connectivity(const std::vector<Vec3>& p_W, double radius_m, const UniformGrid& grid, int components);
+/// Below `dense_below` UAVs: all eigenvalues of the dense Laplacian (O(n^3)); from there on: the
+/// two eigenvalues nearest a small negative shift of the sparse Laplacian, by shift-and-invert
+/// Lanczos (Spectra), which costs a sparse factorization.
+double connectivity(const std::vector<Vec3>& p_W, double radius_m, const UniformGrid& grid, int components,
+                    int dense_below = 200);
 
 }  // namespace uvswarm::sim::metrics
