@@ -121,7 +121,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadInput{"SyntaxError", "name: x\nswarm:\n  count: 2\n   bad: 3\n", 4, "YAML syntax error: "},
         BadInput{"UnknownKey", "name: x\nduration: 5\nswarm:\n  count: 2\n  cuont: 3\n", 5,
-                 "unknown key 'swarm.cuont' (did you mean 'count'?)"},
+                 "unknown key 'swarm.cuont' (did you mean 'swarm.count'?)"},
         BadInput{"NegativeRadius",
                  "name: x\nduration: 5\nworld:\n  cylinders:\n    - {center: [1, 2], radius: -0.5}\nswarm:\n  count: 2\n",
                  5, "'world.cylinders.0.radius' must be > 0, got -0.5"},

@@ -232,9 +232,9 @@ TEST(ScenarioErrors, UnknownKeysAnywhereAreReported) {
   ScratchDir dir;
   const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: ideal, sigma: 0.1}\n");
   EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
-            path + ":8:29: unknown key 'perception.neighbors.sigma' (did you mean 'sigma_r'?)");
+            path + ":8:29: unknown key 'perception.neighbors.sigma' (did you mean 'perception.neighbors.sigma_r'?)");
   EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"swarm.modle.cohesion_weight=2"}); }),
-            "--set swarm.modle.cohesion_weight=2: unknown key 'swarm.modle' (did you mean 'model'?)");
+            "--set swarm.modle.cohesion_weight=2: unknown key 'swarm.modle' (did you mean 'swarm.model'?)");
   EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"durations=3"}); }),
             "--set durations=3: unknown key 'durations' (did you mean 'duration'?)");
 }
@@ -260,9 +260,11 @@ TEST(ScenarioErrors, SeparationWeightAndDesiredSpacingAreExclusive) {
 }
 
 TEST(ScenarioErrors, RatesFasterThanTheBaseTickAreRejected) {
-  const std::string msg = error_of([&] { load_scenario(kOpen4, {"perception.neighbors.rate=200"}); });
-  EXPECT_TRUE(contains(msg, "'perception.neighbors.rate' (200")) << msg;
-  EXPECT_TRUE(contains(msg, "is faster than the base tick dt")) << msg;
+  // The bound is 1/dt (100 Hz for dt = 0.01 s), and the error names the override that broke it.
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.rate=200"}); }),
+            "--set perception.neighbors.rate=200: 'perception.neighbors.rate' must be in (0, 100], got 200");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"dt=0.05", "swarm.model.rate=40"}); }),
+            "--set swarm.model.rate=40: 'swarm.model.rate' must be in (0, 20], got 40");
   EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"dt=0.2"}); }), "'dt' must be in (0, 0.1], got 0.2"));
 }
 

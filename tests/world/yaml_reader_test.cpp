@@ -102,7 +102,7 @@ TEST(MapReader, UnknownKeyNamesTheDottedKeyAndSuggestsANearMiss) {
   auto swarm = root.map("swarm");
   ASSERT_TRUE(swarm);
   EXPECT_EQ(swarm->integer("count", 1, 1, 10), 2);
-  EXPECT_EQ(error_of([&] { swarm->finish(); }), path + ":4:3: unknown key 'swarm.cuont' (did you mean 'count'?)");
+  EXPECT_EQ(error_of([&] { swarm->finish(); }), path + ":4:3: unknown key 'swarm.cuont' (did you mean 'swarm.count'?)");
 }
 
 TEST(MapReader, UnknownKeyFarFromEveryKnownKeyHasNoHint) {
@@ -314,7 +314,7 @@ TEST(ApplyOverride, UnknownKeyFromAnOverrideNamesTheOverride) {
   auto swarm = r.map("swarm");
   ASSERT_TRUE(swarm);
   swarm->integer("count", 1, 1, 100);
-  EXPECT_EQ(error_of([&] { swarm->finish(); }), "--set swarm.cuont=3: unknown key 'swarm.cuont' (did you mean 'count'?)");
+  EXPECT_EQ(error_of([&] { swarm->finish(); }), "--set swarm.cuont=3: unknown key 'swarm.cuont' (did you mean 'swarm.count'?)");
 }
 
 TEST(ApplyOverride, UnknownKeyInAMapTheOverrideCreatedNamesTheOverride) {
@@ -329,7 +329,7 @@ TEST(ApplyOverride, UnknownKeyInAMapTheOverrideCreatedNamesTheOverride) {
   swarm->integer("count", 1, 1, 100);
   swarm->map("model");
   EXPECT_EQ(error_of([&] { swarm->finish(); }),
-            "--set swarm.modle.cohesion_weight=2: unknown key 'swarm.modle' (did you mean 'model'?)");
+            "--set swarm.modle.cohesion_weight=2: unknown key 'swarm.modle' (did you mean 'swarm.model'?)");
 }
 
 TEST(ApplyOverride, MalformedAssignmentsAreRejected) {

@@ -15,7 +15,7 @@ namespace uvswarm::agent {
 
 struct TrackerParams {
   double alpha = 0.5;       ///< Position gain of the alpha-beta filter, (0, 1].
-  double beta = 0.1;        ///< Velocity gain, (0, 2).
+  double beta = 0.1;        ///< Velocity gain, (0, 2].
   double timeout_s = 1.0;   ///< A track not updated for this long is dropped, s (> 0).
   double max_speed_mps = 10.0;  ///< Velocity estimates are clamped to this speed, m/s (> 0).
 };

@@ -61,20 +61,23 @@ void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& for
     spec.min_spacing_m = f->number("min_spacing", spec.min_spacing_m, 2.0 * spec.radius_max_m, kInf, kExclusive);
     spec.height_m = f->number("height", spec.height_m, 0.0, kInf, kExclusive);
     keep_out_margin = f->number("keep_out", 2.0, 0.0, kInf);
-    if (auto seed = f->optional_number("seed", 0.0, 9.0e15)) forest_seed = static_cast<std::uint64_t>(*seed);
+    if (auto seed = f->optional_number("seed", 0.0, 9.0e15)) {
+      if (*seed != std::floor(*seed)) f->fail("seed", "'world.forest.seed' must be a whole number");
+      forest_seed = static_cast<std::uint64_t>(*seed);
+    }
     f->finish();
     forest = spec;
   }
   r.finish();
 }
 
-swarm::ModelParams read_model(std::optional<MapReader> m) {
+swarm::ModelParams read_model(std::optional<MapReader> m, double max_rate_hz) {
   if (!m) return swarm::ModelParams::tuned();
   const std::string preset = m->choice("preset", "tuned", {"tuned", "printed"});
   swarm::ModelParams p = preset == "printed" ? swarm::ModelParams::printed() : swarm::ModelParams::tuned();
   p.neighbor_radius_m = m->number("neighbor_radius", p.neighbor_radius_m, 0.0, kInf, kExclusive);
   p.obstacle_radius_m = m->number("obstacle_radius", p.obstacle_radius_m, 0.0, kInf, kExclusive);
-  p.rate_hz = m->number("rate", p.rate_hz, 0.0, 1000.0, kExclusive);
+  p.rate_hz = m->number("rate", p.rate_hz, 0.0, max_rate_hz, kExclusive);
   const double old_max_speed = p.max_speed_mps;
   p.max_speed_mps = m->number("max_speed", p.max_speed_mps, 0.0, kInf, kExclusive);
   // The goal speed follows v_m unless set.
@@ -151,7 +154,7 @@ void read_swarm(MapReader& r, Scenario& s) {
   sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
   sw.agent.obstacle_margin_m = r.number("obstacle_margin", sw.agent.obstacle_margin_m, 0.0, kInf);
-  sw.agent.model = read_model(r.map("model"));
+  sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s);
   if (auto t = r.map("tracker")) {
     sw.agent.tracker.alpha = t->number("alpha", sw.agent.tracker.alpha, 0.0, 1.0, kExclusive);
     sw.agent.tracker.beta = t->number("beta", sw.agent.tracker.beta, 0.0, 2.0, kExclusive);
@@ -171,7 +174,7 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
               : m == "uvdar-points" ? NeighborModel::kUvdarPoints : NeighborModel::kUvdar;
     if (n.model == NeighborModel::kUvdarPoints || n.model == NeighborModel::kUvdar)
       nb->fail("model", "perception.neighbors.model '" + m + "' is not implemented yet (issue: UVDAR); use ideal or noisy");
-    n.rate_hz = nb->number("rate", n.rate_hz, 0.0, 1000.0, kExclusive);
+    n.rate_hz = nb->number("rate", n.rate_hz, 0.0, 1.0 / s.dt_s, kExclusive);
     n.range_m = nb->number("range", n.range_m, 0.0, kInf, kExclusive);
     n.fov_azimuth_rad = nb->number("fov_azimuth", n.fov_azimuth_rad, 0.0, 2 * M_PI, kExclusive);
     n.fov_elevation_rad = nb->number("fov_elevation", n.fov_elevation_rad, 0.0, M_PI, kExclusive);
@@ -186,7 +189,7 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
     const std::string m = ob->choice("model", "known", {"known", "lidar"});
     if (m == "lidar") ob->fail("model", "perception.obstacles.model 'lidar' is not implemented yet (issue: lidar); use known");
     s.obstacles.model = ObstacleModel::kKnown;
-    s.obstacles.rate_hz = ob->number("rate", s.obstacles.rate_hz, 0.0, 1000.0, kExclusive);
+    s.obstacles.rate_hz = ob->number("rate", s.obstacles.rate_hz, 0.0, 1.0 / s.dt_s, kExclusive);
     s.obstacles.range_m = ob->number("range", s.obstacles.range_m, 0.0, kInf, kExclusive);
     ob->finish();
   }
@@ -251,7 +254,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (s.name.empty()) r.fail("", "the scenario needs a 'name'");
   s.duration_s = r.number("duration", s.duration_s, 0.0, 1e7, kExclusive);
   s.dt_s = r.number("dt", s.dt_s, 0.0, 0.1, kExclusive);
-  s.seed = static_cast<std::uint64_t>(r.number("seed", 1.0, 0.0, 9.0e15));
+  const double seed_value = r.number("seed", 1.0, 0.0, 9.0e15);
+  if (seed_value != std::floor(seed_value)) r.fail("seed", "'seed' must be a whole number");
+  s.seed = static_cast<std::uint64_t>(seed_value);
   if (seed) s.seed = *seed;
 
   std::optional<world::ForestSpec> forest;
@@ -265,17 +270,6 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   read_flight(r.map("flight"), s);
   read_output(r.map("output"), s);
   r.finish();
-
-  // Rates must divide into whole base ticks.
-  const auto check_rate = [&](double hz, const char* key) {
-    const double ticks = 1.0 / (hz * s.dt_s);
-    if (ticks < 1.0 - 1e-9)
-      throw InputError(path + ":1:1: '" + std::string(key) + "' (" + std::to_string(hz) +
-                       " Hz) is faster than the base tick dt = " + std::to_string(s.dt_s) + " s");
-  };
-  check_rate(s.neighbors.rate_hz, "perception.neighbors.rate");
-  check_rate(s.obstacles.rate_hz, "perception.obstacles.rate");
-  check_rate(s.swarm.agent.model.rate_hz, "swarm.model.rate");
 
   // Start positions, then the forest around them.
   StartSpec& st = s.swarm.start;

@@ -277,7 +277,7 @@ void MapReader::finish() const {
       if (d < best) { best = d; hint = known; }
     }
     throw InputError(where(kv.first, dotted(key)) + ": unknown key '" + dotted(key) + "'" +
-                     (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+                     (hint.empty() ? "" : " (did you mean '" + dotted(hint) + "'?)"));
   }
 }
 
