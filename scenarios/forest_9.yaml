@@ -13,9 +13,11 @@ world:
     height: 20.0
 swarm:
   count: 9
-  start: {center: [-15.5, 0.0, 5.0], radii: [4.0, 9.0, 2.0], min_spacing: 3.0}
+  start: {center: [-15.5, 0.0, 5.0], radii: [5.0, 9.0, 2.5], min_spacing: 4.0}
   goal: [20.0, 0.0, 5.0]
 perception:
-  neighbors: {model: ideal}
+  # Direct localization with the noise of the foundation issue's noisy level (UVDAR-like):
+  # --set perception.neighbors.model=ideal for the truth within range.
+  neighbors: {model: noisy, sigma_r: 0.3, sigma_azimuth: 0.05}
   obstacles: {model: known}
 flight: {model: kinematic}

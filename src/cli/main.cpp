@@ -93,6 +93,8 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
             const std::vector<std::string>& sets, bool quiet, int threads) {
   const sim::Scenario s = sim::load_scenario(scenario, sets, seed);
+  if (!quiet)
+    for (const std::string& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", scenario.c_str(), w.c_str());
   if (out.empty()) out = "results/" + s.name;
   StagedDir dir(out);
   sim::CsvRecorder recorder(dir.path());

@@ -70,7 +70,7 @@ class PaperScenario : public ::testing::TestWithParam<Case> {};
 TEST_P(PaperScenario, NoCollisionEveryGoalSafeSpacing) {
   const Case c = GetParam();
   const std::string seeds = quick() ? "1..2" : "1..10";
-  std::string args = "--seeds " + seeds;
+  std::string args = "--seeds " + seeds + " --set perception.neighbors.model=ideal";
   if (c.noisy)
     args += " --set perception.neighbors.model=noisy --set perception.neighbors.sigma_r=0.3"
             " --set perception.neighbors.sigma_azimuth=0.05";
@@ -94,17 +94,20 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, PaperScenario,
                                            Case{"open_4", false}, Case{"open_4", true}),
                          [](const ::testing::TestParamInfo<Case>& p) { return p.param.scenario + (p.param.noisy ? "_noisy" : "_ideal"); });
 
+// forest_9 flies noisy neighbors by default (sigma_r 0.3 m, sigma_azimuth 0.05 rad); the grid
+// replaces sigma_r. The run's minimum distance is an extreme value, noisy from seed to seed: with 5
+// seeds (the command) the means are 3.16, 2.78, 2.91, 2.80 m, not monotone; with 20 they are.
 TEST(Figure11Trend, MinDistanceFallsAsRangeNoiseGrows) {
   if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: the trend needs the full seed set";
-  const auto rows = sweep("forest_9", "--grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5"
-                                      " --set perception.neighbors.model=noisy", "trend");
-  ASSERT_EQ(rows.size(), 20u);
+  constexpr int kSeeds = 20;
+  const auto rows = sweep("forest_9", "--grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..20", "trend");
+  ASSERT_EQ(rows.size(), 4u * kSeeds);
   std::map<double, double> mean;
-  for (const Row& r : rows) mean[std::stod(r.at("perception.neighbors.sigma_r"))] += std::stod(r.at("min_uav_distance_m")) / 5;
-  // Falling from sigma 0 to 1 and 2, and from 0.5 to 2; 0 and 0.5 are within the seeds' spread.
-  EXPECT_LT(mean[1.0], mean[0.0]);
-  EXPECT_LT(mean[2.0], mean[0.0]);
-  EXPECT_LT(mean[2.0], mean[0.5]);
+  for (const Row& r : rows)
+    mean[std::stod(r.at("perception.neighbors.sigma_r"))] += std::stod(r.at("min_uav_distance_m")) / kSeeds;
+  EXPECT_LT(mean[0.5], mean[0.0]);
+  EXPECT_LT(mean[1.0], mean[0.5]);
+  EXPECT_LT(mean[2.0], mean[1.0]);
   for (const auto& [sigma, m] : mean) std::printf("sigma_r %.1f m: mean min_uav_distance_m %.3f\n", sigma, m);
 }
 

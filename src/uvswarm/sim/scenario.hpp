@@ -90,6 +90,7 @@ struct Scenario {
   ObstaclePerception obstacles;
   FlightParams flight;
   OutputSpec output;
+  std::vector<std::string> warnings;  ///< Settings that were accepted but have no effect (printed by the CLI).
 };
 
 /// Loads and validates a scenario: `overrides` are "dotted.key=value" strings applied before
