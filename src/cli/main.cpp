@@ -44,10 +44,6 @@ class ProgressObserver : public sim::RunObserver {
   std::chrono::steady_clock::time_point start_;
 };
 
-struct RunResult {
-  nlohmann::ordered_json summary;
-};
-
 nlohmann::ordered_json simulate(const sim::Scenario& s, int threads, sim::RunObserver* obs) {
   const auto t0 = std::chrono::steady_clock::now();
   sim::Simulator simulator(s, threads);

@@ -2,8 +2,6 @@
 // level, metrics. `Simulator` holds the immutable Scenario and the mutable SimState apart.
 #pragma once
 
-#include <functional>
-#include <memory>
 #include <optional>
 #include <vector>
 
