@@ -26,6 +26,8 @@ std::string to_string(FlightModel m) { return m == FlightModel::kKinematic ? "ki
 namespace {
 
 constexpr double kInf = MapReader::kInf;
+// Obstacles inflated by 0.2 m onboard: no trunk contact in 400 runs (docs/swarm_model.md).
+constexpr double kDefaultObstacleMargin_m = 0.2;
 constexpr bool kExclusive = true;
 
 void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& forest,
@@ -71,9 +73,11 @@ void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& for
   r.finish();
 }
 
-swarm::ModelParams read_model(std::optional<MapReader> m, double max_rate_hz) {
+swarm::ModelParams read_model(std::optional<MapReader> m, double max_rate_hz, bool& printed_preset) {
+  printed_preset = false;
   if (!m) return swarm::ModelParams::tuned();
   const std::string preset = m->choice("preset", "tuned", {"tuned", "printed"});
+  printed_preset = preset == "printed";
   swarm::ModelParams p = preset == "printed" ? swarm::ModelParams::printed() : swarm::ModelParams::tuned();
   p.neighbor_radius_m = m->number("neighbor_radius", p.neighbor_radius_m, 0.0, kInf, kExclusive);
   p.obstacle_radius_m = m->number("obstacle_radius", p.obstacle_radius_m, 0.0, kInf, kExclusive);
@@ -153,8 +157,10 @@ void read_swarm(MapReader& r, Scenario& s) {
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
   sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
-  sw.agent.obstacle_margin_m = r.number("obstacle_margin", sw.agent.obstacle_margin_m, 0.0, kInf);
-  sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s);
+  bool printed = false;
+  sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);
+  // The printed model sees obstacles as they are; the tuned one keeps a margin.
+  sw.agent.obstacle_margin_m = r.number("obstacle_margin", printed ? 0.0 : kDefaultObstacleMargin_m, 0.0, kInf);
   if (auto t = r.map("tracker")) {
     sw.agent.tracker.alpha = t->number("alpha", sw.agent.tracker.alpha, 0.0, 1.0, kExclusive);
     sw.agent.tracker.beta = t->number("beta", sw.agent.tracker.beta, 0.0, 2.0, kExclusive);
