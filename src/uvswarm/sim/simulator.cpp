@@ -176,6 +176,14 @@ void Simulator::step() {
   check_contacts();
 }
 
+double Simulator::goal_reached_fraction() const {
+  const auto n_goals = static_cast<double>(sc_.swarm.goals_W.size());
+  if (n_goals == 0.0) return 1.0;
+  long reached = 0;
+  for (int k : goals_reached_) reached += k;
+  return static_cast<double>(reached) / (static_cast<double>(sc_.swarm.count) * n_goals);
+}
+
 MetricsRow Simulator::compute_metrics(bool costly) {
   MetricsRow row;
   row.t_s = state_.t_s;
@@ -196,10 +204,7 @@ MetricsRow Simulator::compute_metrics(bool costly) {
     row.union_value = metrics::union_metric(static_cast<int>(p.size()), comps);
     row.connectivity = metrics::connectivity(p, r_n, metric_grid_, comps);
   }
-  long reached = 0;
-  for (int k : goals_reached_) reached += k;
-  const double total = static_cast<double>(sc_.swarm.count) * static_cast<double>(sc_.swarm.goals_W.size());
-  row.goal_reached_fraction = total > 0 ? static_cast<double>(reached) / total : 1.0;
+  row.goal_reached_fraction = goal_reached_fraction();
   return row;
 }
 
@@ -240,10 +245,7 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.deviation_energy = samples ? energy_sum / samples : 0.0;
   summary_.mean_uav_distance_m = samples ? mean_sum / samples : 0.0;
   summary_.settled_spacing_m = settled_samples ? settled_sum / settled_samples : 0.0;
-  long reached = 0;
-  for (int g : goals_reached_) reached += g;
-  summary_.goal_reached_fraction =
-      n_goals ? static_cast<double>(reached) / (static_cast<double>(sc_.swarm.count) * static_cast<double>(n_goals)) : 1.0;
+  summary_.goal_reached_fraction = goal_reached_fraction();
   for (int c : nonfinite_) summary_.numerical_warnings += c;
   return summary_;
 }

@@ -80,6 +80,7 @@ class Simulator {
   void fly(int begin, int end);
   void check_contacts();
   MetricsRow compute_metrics(bool costly);
+  double goal_reached_fraction() const;  // (UAV, goal) pairs reached so far / all pairs (1 without goals).
 
   const Scenario& sc_;
   ThreadPool pool_;
