@@ -1,6 +1,8 @@
 // The `uvswarm` command (DESIGN §5): run one scenario, or sweep a grid of settings.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
+
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -18,7 +20,13 @@
 namespace uvswarm::cli {
 namespace {
 
-constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
+constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitInterrupted = 130;
+
+// Ctrl-C (or SIGTERM) stops a run at its next progress point; the staging directory is removed on
+// the way out, so nothing half-written is left.
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted = true; }
+struct Interrupted {};
 
 int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -30,6 +38,7 @@ class ProgressObserver : public sim::RunObserver {
   void on_trajectory(const sim::SimState& s) override { if (inner_) inner_->on_trajectory(s); }
   void on_metrics(const sim::MetricsRow& r) override { if (inner_) inner_->on_metrics(r); }
   void on_progress(double f) override {
+    if (g_interrupted) throw Interrupted{};
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     char detail[96];
     std::snprintf(detail, sizeof detail, "t = %.0f/%.0f s, %.1fx real time", f * duration_s_, duration_s_,
@@ -195,7 +204,7 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   ProgressBar bar("sweep", quiet);
   std::mutex bar_mutex;
   const auto worker = [&] {
-    for (std::size_t k; (k = next++) < jobs_list.size();) {
+    for (std::size_t k; !g_interrupted && (k = next++) < jobs_list.size();) {
       results[k] = simulate(jobs_list[k].scenario, 1, nullptr);
       const std::size_t d = ++done;
       std::lock_guard<std::mutex> lock(bar_mutex);
@@ -206,6 +215,7 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(jobs_list.size()))); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (g_interrupted) throw Interrupted{};
   bar.finish();
 
   std::string csv;
@@ -302,6 +312,8 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
 
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   try {
     if (*run) {
       std::optional<std::uint64_t> seed;
@@ -313,6 +325,9 @@ int main(int argc, char** argv) {
       return cmd_run(scenario, out, seed, sets, quiet, threads);
     }
     return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
+  } catch (const Interrupted&) {
+    std::fprintf(stderr, "\nuvswarm: interrupted; no results written\n");
+    return kExitInterrupted;
   } catch (const uvswarm::world::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;

@@ -21,6 +21,8 @@ fs::path sibling(const fs::path& target, const char* tag) {
 StagedDir::StagedDir(const std::string& target) : target_(fs::absolute(target).lexically_normal()) {
   if (target_.filename().empty()) target_ = target_.parent_path();
   std::error_code ec;
+  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec))
+    throw std::runtime_error(target_.string() + ": exists and is not a directory; choose another --out");
   fs::create_directories(target_.parent_path(), ec);
   if (ec) throw std::runtime_error(target_.parent_path().string() + ": cannot create the directory: " + ec.message());
   staging_ = sibling(target_, "partial");

@@ -242,6 +242,31 @@ TEST(Cli, ARunReplacesAnOlderOutputWhole) {
   EXPECT_EQ(entries(dir.path() / "out"), std::vector<std::string>{"results"}) << "no .old or .partial sibling";
 }
 
+TEST(Cli, AnInterruptedRunLeavesNothingBehind) {
+  ScratchDir dir;
+  const fs::path target = dir.path() / "out" / "results";
+  const fs::path status = dir.path() / "status";
+  // 1000 UAVs for 600 s take far longer than the half second before the interrupt.
+  // Built with append: GCC 12 warns falsely (-Wrestrict) on a long chain of operator+.
+  std::string cmd = "(";
+  cmd.append(UVSWARM_CLI).append(" run ").append(quote(kSourceDir + "/scenarios/scale_1000.yaml"));
+  cmd.append(" --set duration=600 --quiet --out ").append(quote(target.string()));
+  cmd.append(" 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > ");
+  cmd.append(quote(status.string())).append(")");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_EQ(read_file(status), "130\n");
+  EXPECT_TRUE(entries(dir.path() / "out").empty()) << "no results and no .partial directory";
+}
+
+TEST(Cli, AnOutputPathThatIsAFileIsRefused) {
+  ScratchDir dir;
+  const std::string file = dir.write("results", "a user's file\n");
+  const Result r = run_cli("run " + quote(kOpen4) + " --set duration=1 --quiet --out " + quote(file), dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("exists and is not a directory"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(file), "a user's file\n");
+}
+
 TEST(Cli, ResultsDoNotDependOnTheThreadCount) {
   // Nine UAVs in a forest with noisy, lossy perception: every random stream is exercised.
   ScratchDir dir;
