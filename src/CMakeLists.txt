@@ -9,6 +9,10 @@ target_link_libraries(uvswarm_geometry PUBLIC Eigen3::Eigen)
 add_library(uvswarm_world uvswarm/world/world.cpp uvswarm/world/yaml_reader.cpp)
 target_link_libraries(uvswarm_world PUBLIC uvswarm_geometry yaml-cpp)
 
+# UVDAR perception (camera model so far); world only for InputError. Not linked by agent/sim yet.
+add_library(uvswarm_uvdar uvswarm/uvdar/camera_model.cpp)
+target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
+
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
 

@@ -18,6 +18,7 @@ endfunction()
 
 uvswarm_module_tests(geometry uvswarm_geometry)
 uvswarm_module_tests(world uvswarm_world)
+uvswarm_module_tests(uvdar uvswarm_uvdar)
 uvswarm_module_tests(swarm uvswarm_swarm)
 uvswarm_module_tests(agent uvswarm_agent)
 uvswarm_module_tests(sim uvswarm_sim)
