@@ -39,6 +39,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Image files for `uvswarm uvdar-detect` (and the detector's real-data test); Debian: libopencv-dev.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 # Spectra (Debian: libspectra-dev) is header-only and ships no CMake package.
 find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h)
 if(NOT SPECTRA_INCLUDE_DIR)

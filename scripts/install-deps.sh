@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev                         # scenario files
   nlohmann-json3-dev                      # summary.json
   libcli11-dev                            # command line
+  libopencv-dev                           # image files for uvdar-detect
   libgtest-dev libgmock-dev               # tests
   libbenchmark-dev                        # benchmarks
 )

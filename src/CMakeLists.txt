@@ -9,8 +9,9 @@ target_link_libraries(uvswarm_geometry PUBLIC Eigen3::Eigen)
 add_library(uvswarm_world uvswarm/world/world.cpp uvswarm/world/yaml_reader.cpp)
 target_link_libraries(uvswarm_world PUBLIC uvswarm_geometry yaml-cpp)
 
-# UVDAR perception (camera model so far); world only for InputError. Not linked by agent/sim yet.
-add_library(uvswarm_uvdar uvswarm/uvdar/camera_model.cpp)
+# UVDAR perception (camera model, bright-point detector); world only for InputError. No image
+# library here (the detector takes a raw view). Not linked by agent/sim yet.
+add_library(uvswarm_uvdar uvswarm/uvdar/camera_model.cpp uvswarm/uvdar/detector.cpp)
 target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
@@ -31,5 +32,7 @@ target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_js
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
 add_executable(uvswarm cli/main.cpp cli/output_dir.cpp)
-target_link_libraries(uvswarm PRIVATE uvswarm_sim CLI11::CLI11)
+# OpenCV only here (reading image files for `uvdar-detect`), never in the libraries.
+target_link_libraries(uvswarm PRIVATE uvswarm_sim uvswarm_uvdar CLI11::CLI11 opencv_core opencv_imgcodecs)
+target_include_directories(uvswarm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(uvswarm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,5 +1,9 @@
-// The `uvswarm` command (DESIGN §5): run one scenario, or sweep a grid of settings.
+// The `uvswarm` command (DESIGN §5): run one scenario, or sweep a grid of settings; detect UVDAR
+// markers in image files.
 #include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <csignal>
 
@@ -15,6 +19,7 @@
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/uvdar/detector.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
 
 namespace uvswarm::cli {
@@ -262,6 +267,61 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   return kExitOk;
 }
 
+// Reads an image file as 8-bit grayscale; InputError "PATH:1:1: cannot read the image" otherwise.
+cv::Mat read_gray(const std::string& path) {
+  cv::Mat img;
+  std::ifstream probe(path, std::ios::binary);  // imread would log its own warning for a missing file.
+  if (probe) img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty() || img.type() != CV_8UC1) {
+    std::string msg = path;
+    msg.append(":1:1: cannot read the image");
+    throw world::InputError(msg);
+  }
+  return img;
+}
+
+uvdar::ImageView view_of(const cv::Mat& m) {
+  return uvdar::ImageView{m.data, m.cols, m.rows, static_cast<int>(m.step[0])};
+}
+
+// `uvdar-detect`: one JSON line per image, {"file": ..., "points": [[x, y], ...]} (x = column,
+// y = row, pixels). Images are processed in order; an unreadable one stops the command (exit 2)
+// and prints nothing for it.
+int cmd_uvdar_detect(const std::vector<std::string>& images, int threshold, const std::string& mask_path) {
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  uvdar::DetectorParams params;
+  params.threshold = threshold;
+  uvdar::Detector detector(params);
+  cv::Mat mask;
+  if (!mask_path.empty()) mask = read_gray(mask_path);
+  for (const std::string& path : images) {
+    const cv::Mat img = read_gray(path);
+    uvdar::ImageView mask_view{};
+    if (!mask.empty()) {
+      if (mask.cols != img.cols || mask.rows != img.rows) {
+        std::string msg = mask_path;
+        msg.append(":1:1: the mask is ").append(std::to_string(mask.cols)).append("x").append(std::to_string(mask.rows));
+        msg.append(" px, the image ").append(path).append(" is ").append(std::to_string(img.cols)).append("x");
+        msg.append(std::to_string(img.rows)).append(" px");
+        throw world::InputError(msg);
+      }
+      mask_view = view_of(mask);
+    }
+    const auto points = detector.detect(view_of(img), mask.empty() ? nullptr : &mask_view);
+    std::string line = "{\"file\": ";
+    line.append(nlohmann::json(path).dump()).append(", \"points\": [");
+    char buf[64];
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "%s[%.3f, %.3f]", i ? ", " : "", points[i].x_px, points[i].y_px);
+      line.append(buf);
+    }
+    line.append("]}\n");
+    std::fputs(line.c_str(), stdout);
+  }
+  std::fflush(stdout);
+  return kExitOk;
+}
+
 }  // namespace
 }  // namespace uvswarm::cli
 
@@ -276,6 +336,7 @@ int main(int argc, char** argv) {
       "  uvswarm run scenarios/open_4.yaml --seed 3 --set perception.neighbors.model=noisy \\\n"
       "      --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05\n"
       "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
+      "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
       "Exit status: 0 when the run completed (collisions are results), 2 on bad input\n"
       "(one line: file:line:col: message), 1 when the output could not be written.");
   app.set_version_flag("--version", "uvswarm 0.1");
@@ -305,6 +366,21 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
   sweep->add_flag("--quiet,-q", quiet, "Print nothing but errors");
 
+  std::vector<std::string> images;
+  std::string mask_path;
+  int threshold = uvswarm::uvdar::DetectorParams{}.threshold;
+  auto* detect = app.add_subcommand("uvdar-detect", "Detect UVDAR markers (bright UV points) in image files; "
+                                                    "print one JSON line per image.");
+  detect->add_option("images", images, "Image files (any format OpenCV reads; converted to 8-bit grayscale)")
+      ->required();
+  detect->add_option("--threshold", threshold,
+                     "Minimum marker intensity [gray levels]; the ring around it must be darker by threshold/2")
+      ->check(CLI::Range(1, 255));
+  detect->add_option("--mask", mask_path, "Mask image of the same size: pixels that are 0 are ignored");
+  detect->footer("\nOutput, one line per image: {\"file\": \"...\", \"points\": [[x, y], ...]} with x = column,\n"
+                 "y = row, in pixels (sub-pixel centroids; (0, 0) is the centre of the top-left pixel).\n"
+                 "An unreadable image: exit 2 with \"PATH:1:1: cannot read the image\".");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -324,6 +400,7 @@ int main(int argc, char** argv) {
       }
       return cmd_run(scenario, out, seed, sets, quiet, threads);
     }
+    if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
     return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\nuvswarm: interrupted; no results written\n");
