@@ -388,8 +388,9 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kExitBadInput;
   }
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  // A signal ignored by the parent stays ignored (a shell's background job ignores SIGINT).
+  for (int sig : {SIGINT, SIGTERM})
+    if (std::signal(sig, on_signal) == SIG_IGN) std::signal(sig, SIG_IGN);
   try {
     if (*run) {
       std::optional<std::uint64_t> seed;

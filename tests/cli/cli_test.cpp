@@ -244,18 +244,21 @@ TEST(Cli, ARunReplacesAnOlderOutputWhole) {
 
 TEST(Cli, AnInterruptedRunLeavesNothingBehind) {
   ScratchDir dir;
-  const fs::path target = dir.path() / "out" / "results";
+  const fs::path out = dir.path() / "out";
+  const fs::path target = out / "results";
   const fs::path status = dir.path() / "status";
-  // 1000 UAVs for 600 s take far longer than the half second before the interrupt.
-  // Built with append: GCC 12 warns falsely (-Wrestrict) on a long chain of operator+.
+  fs::create_directories(out);
+  // 1000 UAVs for 600 s take far longer than the test. SIGTERM once the run has started (its
+  // staging directory exists): a background job of a non-interactive shell ignores SIGINT.
   std::string cmd = "(";
   cmd.append(UVSWARM_CLI).append(" run ").append(quote(kSourceDir + "/scenarios/scale_1000.yaml"));
   cmd.append(" --set duration=600 --quiet --out ").append(quote(target.string()));
-  cmd.append(" 2>/dev/null & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > ");
+  cmd.append(" 2>/dev/null & pid=$!; for i in $(seq 300); do ls -A ").append(quote(out.string()));
+  cmd.append(" | grep -q partial && break; sleep 0.1; done; kill -TERM $pid; wait $pid; echo $? > ");
   cmd.append(quote(status.string())).append(")");
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_EQ(read_file(status), "130\n");
-  EXPECT_TRUE(entries(dir.path() / "out").empty()) << "no results and no .partial directory";
+  EXPECT_TRUE(entries(out).empty()) << "no results and no .partial directory";
 }
 
 TEST(Cli, AnOutputPathThatIsAFileIsRefused) {
