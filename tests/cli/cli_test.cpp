@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "../world/test_files.hpp"
+#include "cli_support.hpp"
 
 namespace uvswarm::cli {
 namespace {
@@ -29,43 +29,11 @@ const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 const std::string kOpen4 = kSourceDir + "/scenarios/open_4.yaml";
 const std::string kForest9 = kSourceDir + "/scenarios/forest_9.yaml";
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream os;
-  os << f.rdbuf();
-  return os.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream is(text);
-  for (std::string line; std::getline(is, line);) out.push_back(line);
-  return out;
-}
-
-struct Result {
-  int status = -1;   // Exit status (-1: did not exit normally).
-  std::string out;   // stdout.
-  std::string err;   // stderr.
-};
-
-// Runs `uvswarm ARGS` (already quoted as needed), capturing stdout and stderr into `dir`.
-Result run_cli(const std::string& args, const ScratchDir& dir) {
-  const fs::path out = dir.path() / "stdout.txt", err = dir.path() / "stderr.txt";
-  const std::string cmd = quote(UVSWARM_CLI) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-  const int rc = std::system(cmd.c_str());
-  Result r;
-  r.status = (rc != -1 && WIFEXITED(rc)) ? WEXITSTATUS(rc) : -1;
-  r.out = read_file(out);
-  r.err = read_file(err);
-  return r;
-}
+using test_support::lines_of;
+using test_support::quote;
+using test_support::read_file;
+using test_support::Result;
+using test_support::run_cli;
 
 // Entries of a directory (names), to prove nothing was left behind.
 std::vector<std::string> entries(const fs::path& dir) {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../world/test_files.hpp"
+#include "cli_support.hpp"
 
 namespace uvswarm::cli {
 namespace {
@@ -22,43 +22,11 @@ using test::ScratchDir;
 const std::string kImage =
     UVSWARM_SOURCE_DIR "/../shared/data/uvdar-real/bluefox_fisheye_uv_markers_test/image_01.jpg";
 
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q.append(c == '\'' ? std::string("'\\''") : std::string(1, c));
-  q.append("'");
-  return q;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream os;
-  os << f.rdbuf();
-  return os.str();
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream is(text);
-  for (std::string line; std::getline(is, line);) out.push_back(line);
-  return out;
-}
-
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
-
-Result run_cli(const std::string& args, const ScratchDir& dir) {
-  const fs::path out = dir.path() / "stdout.txt", err = dir.path() / "stderr.txt";
-  std::string cmd = quote(UVSWARM_CLI);
-  cmd.append(" ").append(args).append(" >").append(quote(out.string())).append(" 2>").append(quote(err.string()));
-  const int rc = std::system(cmd.c_str());
-  Result r;
-  r.status = (rc != -1 && WIFEXITED(rc)) ? WEXITSTATUS(rc) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+using test_support::lines_of;
+using test_support::quote;
+using test_support::read_file;
+using test_support::Result;
+using test_support::run_cli;
 
 TEST(CliUvdarDetect, PrintsOneJsonLineWithThe48LedsOfARealImage) {
   if (!fs::exists(kImage)) GTEST_SKIP() << "real UVDAR image not found: " << kImage << " (../shared absent)";

@@ -7,21 +7,24 @@ namespace uvswarm::swarm {
 
 namespace {
 constexpr double kMinDistance_m = 1e-9;  // Below this a relative position has no direction.
+
+// kappa of eq. (4) as a function of the distance d > 0.
+double kappa_at(double d_m, double r_m) { return std::max(0.0, 1.0 / std::sqrt(d_m) - 1.0 / std::sqrt(r_m)); }
 }  // namespace
 
 double kappa(const Vec3& x, double r_m) {
   const double d = x.norm();
-  if (d <= 0.0) return std::numeric_limits<double>::infinity();
-  return std::max(0.0, 1.0 / std::sqrt(d) - 1.0 / std::sqrt(r_m));
+  return d <= 0.0 ? std::numeric_limits<double>::infinity() : kappa_at(d, r_m);
 }
 
 Vec3 repulsion(const Vec3& x, double r_m, RepulsionProfile profile) {
   const double d = x.norm();
   if (d >= r_m || d < kMinDistance_m) return Vec3::Zero();
-  if (profile == RepulsionProfile::kUnit) return (1.0 / std::sqrt(d) - 1.0 / std::sqrt(r_m)) * (x / d);
+  const Vec3 direction = x / d;
+  if (profile == RepulsionProfile::kUnit) return kappa_at(d, r_m) * direction;
+  // kappa(d_eff) d_eff along x's direction; hold_peak keeps d_eff at the peak r/4 closer in.
   const double d_eff = profile == RepulsionProfile::kHoldPeak ? std::max(d, 0.25 * r_m) : d;
-  // kappa(d_eff) d_eff along x's direction.
-  return (1.0 / std::sqrt(d_eff) - 1.0 / std::sqrt(r_m)) * d_eff * (x / d);
+  return kappa_at(d_eff, r_m) * d_eff * direction;
 }
 
 Vec3 neighbor_velocity(const Vec3& x_now_m, const Vec3& x_prev_m, double dt_s, const Vec3& v_own_prev_mps,
