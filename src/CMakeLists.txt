@@ -9,9 +9,20 @@ target_link_libraries(uvswarm_geometry PUBLIC Eigen3::Eigen)
 add_library(uvswarm_world uvswarm/world/world.cpp uvswarm/world/yaml_reader.cpp)
 target_link_libraries(uvswarm_world PUBLIC uvswarm_geometry yaml-cpp)
 
-# UVDAR perception (camera model, bright-point detector); world only for InputError. No image
-# library here (the detector takes a raw view). Not linked by agent/sim yet.
-add_library(uvswarm_uvdar uvswarm/uvdar/camera_model.cpp uvswarm/uvdar/detector.cpp)
+# UVDAR: emitter models (LED layouts, blink codes), the camera model and rig, the onboard pipeline
+# (detector, decoder, ranging, neighbor filter, pipeline) and the renderer (used by sim only).
+# world for InputError/MapReader (layout files) and Rng (renderer). No image library here.
+add_library(uvswarm_uvdar
+  uvswarm/uvdar/camera_model.cpp
+  uvswarm/uvdar/camera_rig.cpp
+  uvswarm/uvdar/detector.cpp
+  uvswarm/uvdar/led_layout.cpp
+  uvswarm/uvdar/blink.cpp
+  uvswarm/uvdar/decoder.cpp
+  uvswarm/uvdar/ranging.cpp
+  uvswarm/uvdar/neighbor_filter.cpp
+  uvswarm/uvdar/pipeline.cpp
+  uvswarm/uvdar/renderer.cpp)
 target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)

@@ -23,6 +23,14 @@ inline Vec3 rotate_yaw(double yaw_rad, const Vec3& v) {
   return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
 }
 
+/// The rotation matrix of rotate_yaw: RotZ(yaw).
+inline Mat3 yaw_matrix(double yaw_rad) {
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  Mat3 r;
+  r << c, -s, 0, s, c, 0, 0, 0, 1;
+  return r;
+}
+
 /// Inverse of rotate_yaw: v_H = RotZ(yaw)^T * v_W.
 inline Vec3 unrotate_yaw(double yaw_rad, const Vec3& v) {
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);

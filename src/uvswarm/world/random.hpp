@@ -13,6 +13,9 @@ enum RngStream : std::uint64_t {
   kStreamStart = 2,
   kStreamNeighborNoise = 3,
   kStreamObstacleNoise = 4,
+  kStreamUvdarClock = 5,   ///< Each UAV's LED clock offset and camera trigger offset.
+  kStreamUvdarImage = 6,   ///< Image noise, pixel noise, dropped frames.
+  kStreamUvdarPool = 7,    ///< The renderer's background noise pool.
 };
 
 /// splitmix64 finalizer: a bijective 64-bit mix.
