@@ -106,6 +106,16 @@ Point centroid(const ImageView& img, int row, int col, int half, double backgrou
   return pt;
 }
 
+constexpr int kBlock = 64;  // Bytes scanned at once for "anything bright here?"
+
+/// Largest byte of a full block: a fixed-length max the compiler turns into SIMD (pmaxub) code,
+/// so that the dark >99 % of a frame costs about as much as reading it.
+inline std::uint8_t block_max(const std::uint8_t* p) {
+  std::uint8_t m = 0;
+  for (int i = 0; i < kBlock; ++i) m = p[i] > m ? p[i] : m;
+  return m;
+}
+
 void check_view(const ImageView& v, const char* what) {
   if (v.data == nullptr || v.width_px <= 0 || v.height_px <= 0 || v.stride_bytes < v.width_px)
     throw std::invalid_argument(std::string("uvdar detector: invalid ") + what + " view");
@@ -139,56 +149,66 @@ std::vector<Point> Detector::detect(const ImageView& img, const ImageView* mask)
 
   const int w = img.width_px, h = img.height_px;
   constexpr int m3 = 3, m4 = 4;
-  for (int r = m3; r < h - m3; ++r) {
+  // Everything a candidate pixel (row r, column c, value v >= thr) goes through.
+  auto examine = [&](int r, int c, int v) {
+    if (r < m3 || r >= h - m3 || c < m3 || c >= w - m3) return;  // No room for a ring.
+    if (mask && mask->data[static_cast<std::ptrdiff_t>(r) * mask->stride_bytes + c] == 0) return;
     const std::uint8_t* row = img.data + static_cast<std::ptrdiff_t>(r) * img.stride_bytes;
     const std::uint8_t* up = row - img.stride_bytes;
     const std::uint8_t* dn = row + img.stride_bytes;
-    const std::uint8_t* mrow =
-        mask ? mask->data + static_cast<std::ptrdiff_t>(r) * mask->stride_bytes : nullptr;
-    const bool rows_ok4 = r >= m4 && r < h - m4;
-    for (int c = m3; c < w - m3; ++c) {
-      const int v = row[c];
-      if (v < thr) continue;  // The cheap test first: almost every pixel stops here.
-      if (mrow && mrow[c] == 0) continue;
-      const bool ok4 = rows_ok4 && c >= m4 && c < w - m4;
-      const std::uint8_t* p = row + c;
-      // Local maximum; ties broken in raster order (strictly above the earlier neighbours).
-      const bool is_max = v > row[c - 1] && v > up[c - 1] && v > up[c] && v > up[c + 1] &&
-                          v >= row[c + 1] && v >= dn[c - 1] && v >= dn[c] && v >= dn[c + 1];
-      if (is_max) {
-        int sum = 0;
-        const RingOffsets* used = nullptr;
-        if (dark_ring(p, v, ring3, thr, allowed, sum))
-          used = &ring3;
-        else if (ok4 && dark_ring(p, v, ring4, thr, allowed, sum))
-          used = &ring4;
-        if (used != nullptr) {
-          const double background = static_cast<double>(sum) / used->n;
-          const Point pt = centroid(img, r, c, used->radius, background, v);
-          bool merged = false;
-          for (Point& q : out) {
-            const double ex = q.x_px - pt.x_px, ey = q.y_px - pt.y_px;
-            if (ex * ex + ey * ey < merge2) {
-              if (pt.peak > q.peak) q = pt;
-              merged = true;
-              break;
-            }
+    const bool ok4 = r >= m4 && r < h - m4 && c >= m4 && c < w - m4;
+    const std::uint8_t* p = row + c;
+    // Local maximum; ties broken in raster order (strictly above the earlier neighbours).
+    const bool is_max = v > row[c - 1] && v > up[c - 1] && v > up[c] && v > up[c + 1] && v >= row[c + 1] &&
+                        v >= dn[c - 1] && v >= dn[c] && v >= dn[c + 1];
+    if (is_max) {
+      int sum = 0;
+      const RingOffsets* used = nullptr;
+      if (dark_ring(p, v, ring3, thr, allowed, sum))
+        used = &ring3;
+      else if (ok4 && dark_ring(p, v, ring4, thr, allowed, sum))
+        used = &ring4;
+      if (used != nullptr) {
+        const double background = static_cast<double>(sum) / used->n;
+        const Point pt = centroid(img, r, c, used->radius, background, v);
+        for (Point& q : out) {
+          const double ex = q.x_px - pt.x_px, ey = q.y_px - pt.y_px;
+          if (ex * ex + ey * ey < merge2) {
+            if (pt.peak > q.peak) q = pt;
+            return;
           }
-          if (!merged) out.push_back(pt);
-          continue;
         }
-      }
-      if (v >= sun_thr && ok4 && mostly_bright_ring(p, v, ring4, thr)) {
-        // One stored pixel per 4 px of a row keeps the list short; suppression radius >> 4 px.
-        if (sun_.empty() || sun_.back().y_px != r || c - sun_.back().x_px >= 4.0) {
-          Point s;
-          s.x_px = c;
-          s.y_px = r;
-          s.peak = v;
-          sun_.push_back(s);
-        }
+        out.push_back(pt);
+        return;
       }
     }
+    if (v >= sun_thr && ok4 && mostly_bright_ring(p, v, ring4, thr)) {
+      // One stored pixel per 4 px of a row keeps the list short; suppression radius >> 4 px.
+      if (sun_.empty() || sun_.back().y_px != r || c - sun_.back().x_px >= 4.0) {
+        Point sp;
+        sp.x_px = c;
+        sp.y_px = r;
+        sp.peak = v;
+        sun_.push_back(sp);
+      }
+    }
+  };
+  // The cheap test first, a block of 64 bytes at a time: almost every block of a UV frame is dark
+  // and costs one vectorised max. A contiguous frame is scanned as one array (raster order either way).
+  auto scan = [&](const std::uint8_t* base, std::size_t n, int r0) {
+    std::size_t i = 0;
+    for (; i + kBlock <= n; i += kBlock) {
+      if (block_max(base + i) < thr) continue;
+      for (std::size_t k = i; k < i + kBlock; ++k)
+        if (base[k] >= thr) examine(r0 + static_cast<int>(k / static_cast<std::size_t>(w)), static_cast<int>(k % static_cast<std::size_t>(w)), base[k]);
+    }
+    for (; i < n; ++i)
+      if (base[i] >= thr) examine(r0 + static_cast<int>(i / static_cast<std::size_t>(w)), static_cast<int>(i % static_cast<std::size_t>(w)), base[i]);
+  };
+  if (img.stride_bytes == w) {
+    scan(img.data, static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  } else {
+    for (int r = m3; r < h - m3; ++r) scan(img.data + static_cast<std::ptrdiff_t>(r) * img.stride_bytes, static_cast<std::size_t>(w), r);
   }
 
   if (!sun_.empty()) {

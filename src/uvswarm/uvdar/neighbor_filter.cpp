@@ -1,0 +1,87 @@
+#include "uvswarm/uvdar/neighbor_filter.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+
+#include "uvswarm/geometry/check.hpp"
+
+namespace uvswarm::uvdar {
+
+namespace {
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Mat36 = Eigen::Matrix<double, 3, 6>;
+
+void start(NeighborTrack& t, const Vec3& z, const Mat3& R, double t_s, double speed_sigma) {
+  t.p_W = z;
+  t.v_W.setZero();
+  t.P.setZero();
+  t.P.topLeftCorner<3, 3>() = R;
+  t.P.bottomRightCorner<3, 3>() = Mat3::Identity() * speed_sigma * speed_sigma;
+  t.t_s = t_s;
+  t.hits = 1;
+  t.rejections = 0;
+}
+}  // namespace
+
+NeighborFilter::NeighborFilter(FilterParams params) : params_(params) {
+  UVSWARM_CHECK(params_.accel_sigma_mps2 > 0.0 && params_.timeout_s > 0.0 && params_.confirm_hits >= 1 &&
+                    params_.gate_chi2 > 0.0 && params_.max_speed_mps > 0.0,
+                "filter params");
+}
+
+void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s) {
+  if (!z_W.allFinite() || !R_W.allFinite()) return;
+  auto it = std::find_if(tracks_.begin(), tracks_.end(), [&](const NeighborTrack& t) { return t.id == id; });
+  if (it == tracks_.end()) {
+    NeighborTrack t;
+    t.id = id;
+    start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+    tracks_.push_back(t);
+    return;
+  }
+  NeighborTrack& t = *it;
+  // Predict to t_s.
+  const double dt = std::max(0.0, t_s - t.t_s);
+  Vec3 p = t.p_W + t.v_W * dt;
+  Mat6 F = Mat6::Identity();
+  F.topRightCorner<3, 3>() = Mat3::Identity() * dt;
+  const double q = params_.accel_sigma_mps2 * params_.accel_sigma_mps2;
+  Mat6 Q = Mat6::Zero();
+  Q.topLeftCorner<3, 3>() = Mat3::Identity() * (q * dt * dt * dt / 3.0);
+  Q.topRightCorner<3, 3>() = Mat3::Identity() * (q * dt * dt / 2.0);
+  Q.bottomLeftCorner<3, 3>() = Mat3::Identity() * (q * dt * dt / 2.0);
+  Q.bottomRightCorner<3, 3>() = Mat3::Identity() * (q * dt);
+  Mat6 P = F * t.P * F.transpose() + Q;
+  // Update with the position fix.
+  const Vec3 r = z_W - p;
+  const Mat3 S = P.topLeftCorner<3, 3>() + R_W;
+  const Eigen::LDLT<Mat3> S_ldlt(S);
+  const double d2 = r.dot(S_ldlt.solve(r));
+  if (!(d2 <= params_.gate_chi2)) {
+    if (++t.rejections >= params_.reset_after_rejections) start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+    return;
+  }
+  const Mat36 PHt = P.topRows<3>();  // (P H^T)^T with H = [I 0]
+  const Eigen::Matrix<double, 6, 3> K = S_ldlt.solve(PHt).transpose();
+  Eigen::Matrix<double, 6, 1> x;
+  x << p, t.v_W + Vec3::Zero();
+  x += K * r;
+  P = P - K * PHt;
+  P = 0.5 * (P + P.transpose());
+  t.p_W = x.head<3>();
+  t.v_W = x.tail<3>();
+  const double speed = t.v_W.norm();
+  if (speed > params_.max_speed_mps) t.v_W *= params_.max_speed_mps / speed;
+  t.P = P;
+  t.t_s = t_s;
+  ++t.hits;
+  t.rejections = 0;
+}
+
+void NeighborFilter::prune(double now_s) {
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const NeighborTrack& t) { return now_s - t.t_s > params_.timeout_s; }),
+                tracks_.end());
+}
+
+}  // namespace uvswarm::uvdar

@@ -1,0 +1,99 @@
+// Ranging: the markers of one UAV seen by one camera -> that UAV's position relative to the observer,
+// with a covariance.
+//
+// Model. Both UAVs are level (their z axes parallel; true at the kinematic flight level, within a few
+// degrees at the full level). The target's centre is at p_B in the observer's body frame B and its
+// yaw relative to the observer is psi; its marker points m_j (led_layout.hpp) are at
+// q_j = p_B + Rz(psi) m_j. A marker seen at pixel z_k of camera c gives the unit ray r_k in B (from
+// cam2world and the mount) from the lens t_BC. Residual of marker k matched to point j: the
+// difference between r_k and the direction of q_j - t_BC, in the plane perpendicular to r_k,
+// divided by the marker's angular noise sigma_px / (local pixels per radian of the lens at z_k).
+//
+// Estimation. The relative yaw is a nuisance the images pin down poorly (with 2 markers it trades
+// off against distance). So psi is marginalised on a grid: for each of `yaw_hypotheses` values,
+// (a) the marker points visible from the camera under that yaw (an LED's cone must contain the
+// camera; points hidden behind the body are not) are matched to the observed markers in their left-
+// to-right order, (b) p_B is the Gauss-Newton least-squares solution (3 unknowns, analytic
+// Jacobian) started from the mean ray at the distance the angular spread implies, (c) the
+// hypothesis weighs exp(-chi^2 / 2), and a visible count other than the observed one weighs
+// `count_mismatch_weight` times less. The estimate is the weighted mean of the hypotheses' p_B and
+// its covariance the mixture covariance: sum w (P_h + (p_h - p)(p_h - p)^T), P_h = (J^T J)^-1 —
+// the Laplace approximation of each hypothesis (first-order propagation of the pixel noise; the
+// "or equivalent" of an unscented transform, exact for the linearised model) plus the spread due
+// to the unknown yaw. uvdar-eval checks the covariance's consistency (NEES).
+//
+// One marker: a bearing. p_B lies on the ray at `single_marker_range_m`, with std
+// `single_marker_range_sigma_m` along the ray and the angular noise across it.
+#pragma once
+
+#include <vector>
+
+#include "uvswarm/uvdar/camera_model.hpp"
+#include "uvswarm/uvdar/camera_rig.hpp"
+#include "uvswarm/uvdar/led_layout.hpp"
+
+namespace uvswarm::uvdar {
+
+struct RangingParams {
+  double pixel_sigma_px = 0.35;           ///< Std of a marker centroid, px (uvdar-eval measures it).
+  int yaw_hypotheses = 24;                ///< Grid over the relative yaw (0..2 pi), count (>= 1).
+  int iterations = 5;                     ///< Gauss-Newton iterations per hypothesis.
+  double count_mismatch_weight = 1.0;    ///< Weight factor of a hypothesis that explains a different marker count.
+  double single_marker_range_m = 8.0;     ///< Prior range of a lone marker, m.
+  double single_marker_range_sigma_m = 5.0;  ///< Its std along the ray, m.
+  double min_range_m = 0.5;               ///< Solutions nearer than this are rejected, m.
+  double max_range_m = 40.0;              ///< Solutions further than this are rejected, m.
+};
+
+/// A marker in one camera's image.
+struct MarkerPixel {
+  double x_px = 0.0;  ///< Column, px.
+  double y_px = 0.0;  ///< Row, px.
+};
+
+/// A relative position fix of one neighbor.
+struct RelativeFix {
+  Vec3 p_B = Vec3::Zero();        ///< Target centre in the observer's body frame, m.
+  Mat3 cov_B = Mat3::Identity();  ///< Its covariance, m^2.
+  int markers = 0;                ///< Markers used.
+  double yaw_rad = 0.0;           ///< Most likely relative yaw (meaningful with >= 2 markers), rad.
+};
+
+/// Precomputed per camera: the model and the mount.
+class Ranger {
+ public:
+  Ranger(OcamModel model, CameraMount mount, LedLayout layout, RangingParams params = {});
+
+  /// Estimates the target's position from its markers in this camera (>= 1). False when no
+  /// hypothesis gives a finite solution within [min_range, max_range].
+  bool estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out) const;
+
+  /// The marker's unit ray in B and its angular std (rad), for evaluation and fusion.
+  void ray_B(const MarkerPixel& m, Vec3& ray, double& sigma_rad) const;
+
+  /// Fisher information of (p_B, psi) for the markers of a target at (p_B, psi) whose marker points
+  /// `visible` are seen (indices into layout marker points), with the pixel noise of the params.
+  /// Used for the Cramer-Rao bound in uvdar-eval.
+  Eigen::Matrix4d fisher_information(const Vec3& p_B, double psi_rad, const std::vector<int>& visible) const;
+
+  /// The layout's marker points visible from this camera when the target is at (p_B, psi).
+  void visible_points(const Vec3& p_B, double psi_rad, std::vector<int>& out) const;
+
+  const CameraMount& mount() const { return mount_; }
+  const OcamModel& model() const { return model_; }
+  const LedLayout& layout() const { return layout_; }
+  const RangingParams& params() const { return params_; }
+
+ private:
+  OcamModel model_;
+  CameraMount mount_;
+  LedLayout layout_;
+  RangingParams params_;
+  std::vector<Vec3> points_B_;             // Marker points of the layout.
+  std::vector<std::vector<int>> leds_at_;  // LEDs of each marker point.
+};
+
+/// Information-weighted fusion of independent fixes of one neighbor (e.g. from two cameras).
+RelativeFix fuse(const std::vector<RelativeFix>& fixes);
+
+}  // namespace uvswarm::uvdar

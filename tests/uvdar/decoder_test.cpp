@@ -1,0 +1,149 @@
+// Blink decoding on synthetic point streams: the association must hold at 6 px/frame and the
+// classifier must reject what does not blink a code.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "uvswarm/uvdar/decoder.hpp"
+#include "uvswarm/world/random.hpp"
+
+namespace uvswarm::uvdar {
+namespace {
+
+struct Emitter {
+  double x, y, vx, vy;
+  int code;
+  long phase;
+};
+
+// Moves `emitters` for `frames` frames; returns the fraction of (emitter, frame) samples after
+// `warmup` frames where the track nearest to the emitter carried the right ID.
+double run(const Codebook& book, std::vector<Emitter> emitters, int frames, int warmup, double sigma_px,
+           std::uint64_t seed, double* wrong_fraction = nullptr) {
+  BlinkDecoder dec(book);
+  world::Rng rng(seed, 0, 99);
+  std::vector<Point> pts;
+  long good = 0, total = 0, wrong = 0;
+  for (int f = 0; f < frames; ++f) {
+    pts.clear();
+    for (auto& e : emitters) {
+      if (book.bit(e.code, f + e.phase)) pts.push_back({e.x + sigma_px * rng.normal(), e.y + sigma_px * rng.normal(), 200});
+    }
+    dec.push(pts);
+    if (f >= warmup) {
+      for (const auto& e : emitters) {
+        const MarkerTrack* best = nullptr;
+        double bd = 1e9;
+        for (const auto& t : dec.tracks()) {
+          const double d = std::hypot(t.x_px - e.x, t.y_px - e.y);
+          if (d < bd) { bd = d; best = &t; }
+        }
+        ++total;
+        if (best && bd < 3.0 && best->id == e.code) ++good;
+        if (best && bd < 3.0 && best->id >= 0 && best->id != e.code) ++wrong;
+      }
+    }
+    for (auto& e : emitters) { e.x += e.vx; e.y += e.vy; }
+  }
+  if (wrong_fraction) *wrong_fraction = static_cast<double>(wrong) / static_cast<double>(total);
+  return static_cast<double>(good) / static_cast<double>(total);
+}
+
+// A UAV's markers: 3 points 12 px apart moving together.
+std::vector<Emitter> uav(double x, double y, double speed, double dir, int code, long phase) {
+  std::vector<Emitter> e;
+  for (int k = 0; k < 3; ++k)
+    e.push_back({x + 12.0 * k, y + 2.0 * k, speed * std::cos(dir), speed * std::sin(dir), code, phase});
+  return e;
+}
+
+class DecoderSpeed : public ::testing::TestWithParam<double> {};
+
+TEST_P(DecoderSpeed, BinaryIdsStayCorrectWhileMoving) {
+  const double speed = GetParam();
+  const Codebook book = binary_codebook();
+  std::vector<Emitter> all;
+  world::Rng rng(7, 0, 1);
+  for (int u = 0; u < 5; ++u) {
+    auto e = uav(100 + 120 * u, 100 + 50 * u, speed, 2 * std::numbers::pi * rng.uniform(), u * 3 % book.size(),
+                 static_cast<long>(rng.uniform() * 15));
+    all.insert(all.end(), e.begin(), e.end());
+  }
+  double wrong = 0.0;
+  const double acc = run(book, all, 60, 30, 0.3, 11, &wrong);
+  EXPECT_GE(acc, 0.99) << "speed " << speed << " px/frame";
+  EXPECT_LE(wrong, 0.005);
+}
+
+INSTANTIATE_TEST_SUITE_P(Speeds, DecoderSpeed, ::testing::Values(0.0, 0.3, 1.5, 3.0, 6.0));
+
+TEST(Decoder, FrequencyModeTellsSevenFrequenciesApart) {
+  const Codebook book = frequency_codebook();
+  std::vector<Emitter> all;
+  for (int k = 0; k < book.size(); ++k) {
+    auto e = uav(60 + 90 * k, 200, 3.0, 0.5 * k, k, k);
+    all.insert(all.end(), e.begin(), e.end());
+  }
+  EXPECT_GE(run(book, all, 80, 40, 0.3, 5), 0.99);
+}
+
+TEST(Decoder, NonBlinkingPointsGetNoId) {
+  const Codebook book = binary_codebook();
+  BlinkDecoder dec(book);
+  std::vector<Point> pts{{300, 200, 255}, {400, 100, 120}};
+  for (int f = 0; f < 100; ++f) dec.push(pts);
+  ASSERT_EQ(dec.tracks().size(), 2u);
+  for (const auto& t : dec.tracks()) EXPECT_EQ(t.id, -1);
+}
+
+TEST(Decoder, RandomFlickerIsRejectedMostOfTheTime) {
+  const Codebook book = binary_codebook();
+  BlinkDecoder dec(book);
+  world::Rng rng(3, 0, 0);
+  std::vector<Point> pts;
+  int frames_with_id = 0, frames = 0;
+  for (int f = 0; f < 2000; ++f) {
+    pts.clear();
+    if (rng.uniform() < 0.5) pts.push_back({200, 200, 200});
+    dec.push(pts);
+    if (f > 30) {
+      ++frames;
+      for (const auto& t : dec.tracks()) frames_with_id += t.id >= 0;
+    }
+  }
+  // A fair coin matches a 15-bit code with <= 2 errors over 24 bits rarely.
+  EXPECT_LT(static_cast<double>(frames_with_id) / frames, 0.05);
+}
+
+TEST(Decoder, DimHitsReadAsZero) {
+  // An LED that goes off during the exposure leaves a dim blob; it must count as 0.
+  const Codebook book = binary_codebook();
+  BlinkDecoder dec(book);
+  std::vector<Point> pts;
+  for (int f = 0; f < 40; ++f) {
+    pts.clear();
+    pts.push_back({100, 100, book.bit(0, f) ? 200 : 30});  // Always detected, dim when off.
+    dec.push(pts);
+  }
+  ASSERT_EQ(dec.tracks().size(), 1u);
+  EXPECT_EQ(dec.tracks()[0].id, 0);
+}
+
+TEST(Decoder, ClassifyExactAndCorruptedWindows) {
+  const Codebook book = binary_codebook();
+  const BlinkDecoder dec(book);
+  for (int id = 0; id < book.size(); ++id) {
+    std::uint64_t bits = 0;
+    for (int i = 0; i < 24; ++i) bits |= static_cast<std::uint64_t>(book.bit(id, 100 - i)) << i;
+    int d = -1;
+    double conf = 0.0;
+    EXPECT_EQ(dec.classify(bits, 24, &d, &conf), id);
+    EXPECT_EQ(d, 0);
+    EXPECT_GT(conf, 0.0);
+    EXPECT_EQ(dec.classify(bits ^ 0x10, 24, &d, &conf), id) << "one flipped bit";
+  }
+}
+
+}  // namespace
+}  // namespace uvswarm::uvdar
