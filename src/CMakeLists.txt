@@ -1,6 +1,6 @@
 # One library per module (DESIGN §3); dependencies point one way (as linked below):
-# geometry <- {world, swarm}; swarm <- agent; {agent, world} <- sim <- cli. agent links neither sim nor world:
-# the onboard software cannot reach the truth (DESIGN §2).
+# geometry <- world <- {swarm, uvdar} <- agent <- sim <- cli. agent never links or includes sim, and includes
+# nothing of world/: the onboard software cannot reach the truth (DESIGN §2).
 
 add_library(uvswarm_geometry uvswarm/geometry/shapes.cpp)
 target_include_directories(uvswarm_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -29,7 +29,7 @@ add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
 
 add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp)
-target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)
+target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)
 
 add_library(uvswarm_sim
   uvswarm/sim/scenario_yaml.cpp
@@ -38,7 +38,9 @@ add_library(uvswarm_sim
   uvswarm/sim/perception.cpp
   uvswarm/sim/simulator.cpp
   uvswarm/sim/thread_pool.cpp
-  uvswarm/sim/recorder.cpp)
+  uvswarm/sim/recorder.cpp
+  uvswarm/sim/uv_sensor.cpp
+  uvswarm/sim/uvdar_eval.cpp)
 target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 

@@ -9,6 +9,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -19,6 +21,7 @@
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/sim/uvdar_eval.hpp"
 #include "uvswarm/uvdar/detector.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
 
@@ -322,6 +325,48 @@ int cmd_uvdar_detect(const std::vector<std::string>& images, int threshold, cons
   return kExitOk;
 }
 
+// `uvdar-eval`: the UVDAR benchmark (sim/uvdar_eval.hpp) -> DIR/uvdar_eval.json, and a short
+// table on stdout.
+int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes, bool quiet) {
+  const std::string out = out_arg.empty() ? "results/uvdar_eval" : out_arg;
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
+    throw world::InputError("--out " + out + ": exists and is not a directory");
+  StagedDir staged(out);
+  sim::UvdarEvalOptions opt;
+  opt.seed = seed;
+  opt.episodes_per_speed = episodes;
+  if (!quiet) std::fprintf(stderr, "uvdar-eval: %d episodes x 4 speeds x %d targets x %d frames, seed %llu ...\n",
+                           episodes, opt.targets, opt.frames, static_cast<unsigned long long>(seed));
+  const nlohmann::json j = sim::run_uvdar_eval(opt);
+  {
+    std::ofstream f(staged.path() + "/uvdar_eval.json");
+    f << j.dump(2) << "\n";
+    if (!f) throw std::runtime_error("cannot write " + staged.path() + "/uvdar_eval.json");
+  }
+  staged.commit();
+  if (!quiet) {
+    auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+    const auto& o = j["overall"];
+    std::printf("overall: rmse distance %.3f m, azimuth %.4f rad, elevation %.4f rad, position %.3f m; recall %.3f, "
+                "precision %.3f, id accuracy %.4f, decode rate %.3f\n",
+                num(o["rmse_distance_m"]), num(o["rmse_azimuth_rad"]), num(o["rmse_elevation_rad"]),
+                num(o["rmse_position_m"]), num(o["detection_recall"]), num(o["detection_precision"]),
+                num(o["id_accuracy"]), num(o["id_decode_rate"]));
+    for (const char* b : {"2-5", "5-10", "10-15"}) {
+      const auto& m = j["bins"][b];
+      std::printf("%6s m: rmse distance %.3f m, azimuth %.4f rad, id accuracy %.4f\n", b, num(m["rmse_distance_m"]),
+                  num(m["rmse_azimuth_rad"]), num(m["id_accuracy"]));
+    }
+    std::printf("id accuracy by speed (px/frame):");
+    for (const auto& [k, v] : j["id_accuracy_by_speed"].items()) std::printf(" %s: %.4f", k.c_str(), num(v));
+    std::printf("\ncrlb_ratio_distance %.3f; us per frame: detection %.1f, decoding %.1f, ranging+tracking %.1f, plain read %.1f\n",
+                num(j["crlb_ratio_distance"]), num(j["us_per_frame"]["detection"]), num(j["us_per_frame"]["decoding"]),
+                num(j["us_per_frame"]["ranging_tracking"]), num(j["us_per_frame"]["plain_read"]));
+    std::printf("%s/uvdar_eval.json\n", out.c_str());
+  }
+  return kExitOk;
+}
+
 }  // namespace
 }  // namespace uvswarm::cli
 
@@ -337,6 +382,7 @@ int main(int argc, char** argv) {
       "      --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05\n"
       "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
       "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
+      "  uvswarm uvdar-eval --out results/uvdar_eval --seed 1\n"
       "Exit status: 0 when the run completed (collisions are results), 2 on bad input\n"
       "(one line: file:line:col: message), 1 when the output could not be written.");
   app.set_version_flag("--version", "uvswarm 0.1");
@@ -381,6 +427,19 @@ int main(int argc, char** argv) {
                  "y = row, in pixels (sub-pixel centroids; (0, 0) is the centre of the top-left pixel).\n"
                  "An unreadable image: exit 2 with \"PATH:1:1: cannot read the image\".");
 
+  std::string eval_seed = "1";
+  int eval_episodes = 6;
+  auto* eval = app.add_subcommand("uvdar-eval", "The UVDAR accuracy benchmark: rendered frames of moving targets through "
+                                                "the onboard pipeline; write DIR/uvdar_eval.json.");
+  eval->add_option("--out", out, "Output directory (default: results/uvdar_eval); replaced whole on success");
+  eval->add_option("--seed", eval_seed, "Seed (default 1)");
+  eval->add_option("--episodes", eval_episodes, "Episodes per image speed (default 6: >= 11,000 target-frames)")
+      ->check(CLI::Range(1, 1000));
+  eval->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  eval->footer("\nOne static observer with the default camera pair; episodes of 10 targets 2-15 m away, random\n"
+               "relative yaw, moving so that their markers' image speed is 0.3, 1.5, 3 or 6 px/frame. Fields of\n"
+               "uvdar_eval.json: docs/uvdar.md.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -402,6 +461,11 @@ int main(int argc, char** argv) {
       return cmd_run(scenario, out, seed, sets, quiet, threads);
     }
     if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
+    if (*eval) {
+      const auto seeds = parse_seeds(eval_seed);
+      if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + eval_seed + ": give one seed");
+      return cmd_uvdar_eval(out, seeds.front(), eval_episodes, quiet);
+    }
     return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\nuvswarm: interrupted; no results written\n");

@@ -4,12 +4,13 @@
 // The invariant has three parts checked here:
 //  1. at compile time, Onboard::step's signature: the agent's own SensorFrame in, its own Command out;
 //  2. at compile time, SensorFrame holds exactly t_s, own, neighbors_updated, neighbors,
-//     obstacles_updated, circles, lines (a structured binding of 7 names only compiles with exactly 7
-//     data members; designated initializers only compile with these names in this order);
-//  3. the agent's CMake target links only uvswarm_swarm and uvswarm_geometry (src/CMakeLists.txt:
-//     `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)`), so it cannot see
-//     the simulator, the world's truth or another agent; AgentSourcesReachOnlySwarmAndGeometry reads
-//     that line and the agent sources' #includes to keep it so.
+//     obstacles_updated, circles, lines, uv (a structured binding of 8 names only compiles with exactly 8
+//     data members; designated initializers only compile with these names in this order), and a UV
+//     frame is an image or points of the agent's own camera;
+//  3. the agent's CMake target links only uvswarm_swarm, uvswarm_uvdar and uvswarm_geometry
+//     (src/CMakeLists.txt), so it cannot see the simulator, the world's truth or another agent;
+//     AgentSourcesReachOnlySwarmUvdarAndGeometry reads that line and the agent's and uvdar's
+//     #includes to keep it so.
 
 #include <gtest/gtest.h>
 
@@ -48,19 +49,26 @@ void expect_near(const Vec3& actual, const Vec3& expected, double tol) {
 static_assert(std::is_same_v<decltype(&Onboard::step), const Command& (Onboard::*)(const SensorFrame&)>,
               "Onboard::step must take only this agent's SensorFrame and return its Command");
 
-// SensorFrame has exactly seven data members, of these types, in this order: a structured binding
+// SensorFrame has exactly eight data members, of these types, in this order: a structured binding
 // needs exactly one name per data member, and the deduced return type is only known after the body
 // (with the binding) is instantiated, here inside decltype, so this is all checked at compile time.
 template <typename... Ts>
 struct TypeList {};
 
 template <typename T>
-auto members7(const T& x) {
-  const auto& [a, b, c, d, e, f, g] = x;
+auto members8(const T& x) {
+  const auto& [a, b, c, d, e, f, g, h] = x;
   return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
                   std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
                   std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
-                  std::remove_cvref_t<decltype(g)>>{};
+                  std::remove_cvref_t<decltype(g)>, std::remove_cvref_t<decltype(h)>>{};
+}
+
+template <typename T>
+auto members4(const T& x) {
+  const auto& [a, b, c, d] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>>{};
 }
 
 template <typename T>
@@ -71,15 +79,19 @@ auto members3(const T& x) {
 }
 
 static_assert(std::is_aggregate_v<SensorFrame>);
-static_assert(std::is_same_v<decltype(members7(std::declval<const SensorFrame&>())),
+static_assert(std::is_same_v<decltype(members8(std::declval<const SensorFrame&>())),
                              TypeList<double,                          // t_s
                                       OwnState,                        // own
                                       bool,                            // neighbors_updated
                                       std::vector<NeighborDetection>,  // neighbors
                                       bool,                            // obstacles_updated
                                       std::vector<ObstacleCircle>,     // circles
-                                      std::vector<ObstacleLine>>>,     // lines
+                                      std::vector<ObstacleLine>,       // lines
+                                      std::vector<UvFrame>>>,          // uv
               "SensorFrame must hold only the agent's own sensor outputs");
+static_assert(std::is_same_v<decltype(members4(std::declval<const UvFrame&>())),
+                             TypeList<bool, double, uvswarm::uvdar::ImageView, std::vector<uvswarm::uvdar::Point>>>,
+              "a UV frame is the agent's own camera image or its detected points");
 
 // The other values crossing the boundary carry only the agent's own data.
 static_assert(std::is_same_v<decltype(members3(std::declval<const OwnState&>())), TypeList<Vec3, Vec3, double>>);
@@ -95,8 +107,10 @@ TEST(NoCommunication, SensorFrameHasExactlyTheListedMembers) {
                     .neighbors = {NeighborDetection{4, {5, 0, 0}, 1.4}},
                     .obstacles_updated = true,
                     .circles = {ObstacleCircle{{3, 0, 0}, 0.5}},
-                    .lines = {ObstacleLine{{0, 1, 0}, {0, -2, 0}}}};
+                    .lines = {ObstacleLine{{0, 1, 0}, {0, -2, 0}}},
+                    .uv = {UvFrame{.fresh = true, .t_s = 1.49, .image = {}, .points = {{10.0, 20.0, 200}}}}};
   EXPECT_EQ(frame.t_s, 1.5);
+  EXPECT_EQ(frame.uv.size(), 1u);
   EXPECT_EQ(frame.neighbors.size(), 1u);
   EXPECT_EQ(frame.circles.size(), 1u);
   EXPECT_EQ(frame.lines.size(), 1u);
@@ -114,9 +128,9 @@ std::string read_text(const std::filesystem::path& p) {
   return ss.str();
 }
 
-TEST(NoCommunication, AgentSourcesReachOnlySwarmAndGeometry) {
+TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarAndGeometry) {
   const std::filesystem::path root{UVSWARM_SOURCE_DIR};
-  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_geometry)`.
+  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)`.
   const std::string cmake = read_text(root / "src" / "CMakeLists.txt");
   const std::regex link_re(R"(target_link_libraries\(\s*uvswarm_agent\s+([^)]*)\))");
   std::smatch m;
@@ -125,9 +139,9 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmAndGeometry) {
   std::vector<std::string> linked;
   for (std::string w; libs >> w;)
     if (w != "PUBLIC" && w != "PRIVATE" && w != "INTERFACE") linked.push_back(w);
-  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_geometry"}));
+  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_uvdar", "uvswarm_geometry"}));
 
-  // The sources: project headers only from agent, swarm and geometry.
+  // The sources: project headers only from agent, swarm, uvdar and geometry.
   const std::regex include_re(R"(#\s*include\s*"([^"]+)\")");
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "agent")) {
@@ -136,11 +150,23 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmAndGeometry) {
     for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
       const std::string inc = (*it)[1].str();
       const bool allowed = inc.starts_with("uvswarm/agent/") || inc.starts_with("uvswarm/swarm/") ||
-                           inc.starts_with("uvswarm/geometry/");
+                           inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/geometry/");
       EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
     }
   }
   EXPECT_GE(files, 4);  // neighbor_tracker.{hpp,cpp}, onboard.{hpp,cpp}, sensor_frame.hpp
+
+  // uvdar/ (which the agent links) never reaches the simulator or the world's obstacles: from world/
+  // it takes only input errors (yaml_reader.hpp, for layout files) and random streams (the renderer).
+  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "uvdar")) {
+    const std::string text = read_text(entry.path());
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
+      const std::string inc = (*it)[1].str();
+      const bool allowed = inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/geometry/") ||
+                           inc == "uvswarm/world/yaml_reader.hpp" || inc == "uvswarm/world/random.hpp";
+      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+    }
+  }
 }
 
 // =============================================================================================

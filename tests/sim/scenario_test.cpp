@@ -202,17 +202,41 @@ TEST(ScenarioErrors, UnknownFidelityNameListsTheChoices) {
 }
 
 TEST(ScenarioErrors, UnimplementedFidelitiesSaySo) {
-  ScratchDir dir;
-  const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: uvdar}\n");
-  const std::string msg = error_of([&] { load_scenario(path, {}); });
-  EXPECT_EQ(msg, path + ":8:22: perception.neighbors.model 'uvdar' is not implemented yet (issue: UVDAR); use ideal or noisy");
-  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}); }),
-                       "'uvdar-points' is not implemented yet"));
   EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.obstacles.model=lidar"}); }),
             "--set perception.obstacles.model=lidar: perception.obstacles.model 'lidar' is not implemented yet "
             "(issue: lidar); use known");
   EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"flight.model=full"}); }),
             "--set flight.model=full: flight.model 'full' is not implemented yet (issue: flight stack); use kinematic");
+}
+
+TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors:\n    model: uvdar\n"
+                                                          "    uvdar: {blink: frequency, frame_drop: 0.2, sun_azimuth: 1.0}\n");
+  const Scenario s = load_scenario(path, {});
+  EXPECT_EQ(s.neighbors.model, NeighborModel::kUvdar);
+  ASSERT_TRUE(s.swarm.agent.uvdar.has_value());
+  EXPECT_EQ(s.swarm.agent.uvdar->codebook.mode, uvdar::BlinkMode::kFrequency);
+  EXPECT_EQ(s.neighbors.uvdar.frame_drop, 0.2);
+  EXPECT_TRUE(s.neighbors.uvdar.sun);
+  EXPECT_EQ(s.neighbors.uvdar.led_layout.name, "quadrotor");
+  // Without UVDAR the agent has no pipeline.
+  EXPECT_FALSE(load_scenario(kOpen4, {}).swarm.agent.uvdar.has_value());
+  EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar.has_value());
+}
+
+TEST(ScenarioErrors, UvdarSettingsAreChecked) {
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.model=uvdar",
+                                                              "perception.neighbors.uvdar.frame_drop=1"}); }),
+                       "frame_drop must be < 1"));
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.layout=/nonexistent.yaml"}); }),
+                       "cannot use this LED layout"));
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.bogus=1"}); }), "bogus"));
+  // More UAVs than blink IDs: 9 UAVs cannot share 7 frequencies.
+  ScratchDir dir;
+  const std::string nine = dir.write("nine.yaml", "name: t\nswarm:\n  count: 9\n  start: {center: [0, 0, 5], radii: [12, 12, 1]}\n"
+                                                  "perception:\n  neighbors: {model: uvdar, uvdar: {blink: frequency}}\n");
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(nine, {}); }), "swarm.count 9 needs that many blink IDs")) << error_of([&] { load_scenario(nine, {}); });
 }
 
 TEST(ScenarioErrors, StartRegionTooSmallForTheSwarm) {

@@ -9,7 +9,13 @@ namespace uvswarm::agent {
 using geometry::rotate_yaw;
 using geometry::unrotate_yaw;
 
-Onboard::Onboard(AgentConfig config) : config_(std::move(config)), tracker_(config_.tracker) {
+Onboard::Onboard(AgentConfig config)
+    : config_(std::move(config)), tracker_(config_.tracker), filter_(config_.uvdar_filter) {
+  if (config_.uvdar) {
+    UVSWARM_CHECK(config_.uvdar_rate_hz > 0.0, "positive UVDAR rate");
+    pipeline_ = std::make_unique<uvdar::Pipeline>(*config_.uvdar);
+    filter_.reserve(64);
+  }
   UVSWARM_CHECK(config_.model.rate_hz > 0.0 && config_.base_rate_hz > 0.0, "positive rates");
   const auto n = static_cast<std::size_t>(std::ceil(config_.own_history_s * config_.base_rate_hz)) + 2;
   history_t_s_.assign(n, -1e300);
@@ -40,6 +46,27 @@ const Command& Onboard::step(const SensorFrame& frame) {
   history_next_ = (history_next_ + 1) % history_.size();
   history_size_ = std::min(history_size_ + 1, history_.size());
 
+  if (pipeline_) {
+    // UVDAR: every camera frame is decoded; fixes at the output rate go to the per-neighbor filter,
+    // placed in W with our own state at the time the frames were taken.
+    for (std::size_t c = 0; c < frame.uv.size() && static_cast<int>(c) < pipeline_->cameras(); ++c) {
+      const UvFrame& f = frame.uv[c];
+      if (!f.fresh) continue;
+      if (f.image.data != nullptr) pipeline_->push_image(static_cast<int>(c), f.t_s, f.image);
+      else pipeline_->push_points(static_cast<int>(c), f.t_s, f.points);
+    }
+    if (frame.t_s + 1e-9 >= next_uvdar_t_s_) {
+      for (const uvdar::NeighborFix& fx : pipeline_->measure()) {
+        const OwnState& o = own_at(fx.t_s);
+        const geometry::Mat3 R = geometry::yaw_matrix(o.yaw_rad);
+        filter_.update(fx.id, o.p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s);
+      }
+      const double period = 1.0 / config_.uvdar_rate_hz;
+      next_uvdar_t_s_ = next_uvdar_t_s_ < 0.0 ? frame.t_s + period : next_uvdar_t_s_ + period;
+      if (next_uvdar_t_s_ <= frame.t_s) next_uvdar_t_s_ = frame.t_s + period;
+    }
+    filter_.prune(frame.t_s);
+  }
   if (frame.neighbors_updated) {
     for (const NeighborDetection& det : frame.neighbors) tracker_.update(det, own_at(det.t_s));
   }
@@ -65,12 +92,18 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Neighbors: tracks predicted to now, expressed in our heading frame.
   neighbors_.clear();
-  for (const Track& t : tracker_.tracks()) {
-    const Vec3 p_now_W = t.p_W + t.v_W * (frame.t_s - t.t_s);
+  auto add_neighbor = [&](const Vec3& p_W, const Vec3& v_track_W, double t_s) {
+    const Vec3 p_now_W = p_W + v_track_W * (frame.t_s - t_s);
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
-                         ? Vec3(t.v_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
-                         : t.v_W;
+                         ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
+                         : v_track_W;
     neighbors_.push_back({unrotate_yaw(own.yaw_rad, p_now_W - own.p_W), unrotate_yaw(own.yaw_rad, v_W)});
+  };
+  if (pipeline_) {
+    for (const uvdar::NeighborTrack& t : filter_.tracks())
+      if (filter_.is_confirmed(t)) add_neighbor(t.p_W, t.v_W, t.t_s);
+  } else {
+    for (const Track& t : tracker_.tracks()) add_neighbor(t.p_W, t.v_W, t.t_s);
   }
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).

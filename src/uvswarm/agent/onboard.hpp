@@ -6,11 +6,15 @@
 // see the simulator, the world's truth or another agent (tests/agent/onboard_test.cpp checks it).
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "uvswarm/agent/neighbor_tracker.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
 #include "uvswarm/swarm/model.hpp"
+#include "uvswarm/uvdar/neighbor_filter.hpp"
+#include "uvswarm/uvdar/pipeline.hpp"
 
 namespace uvswarm::agent {
 
@@ -26,6 +30,12 @@ struct AgentConfig {
                                    ///< they become virtual particles, m (>= 0).
   double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
   double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
+  /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through
+  /// this pipeline, its fixes through `uvdar_filter`, and the filter's confirmed tracks are the
+  /// neighbors. Without it, SensorFrame::neighbors and `tracker` are used.
+  std::optional<uvdar::PipelineConfig> uvdar;
+  uvdar::FilterParams uvdar_filter;
+  double uvdar_rate_hz = 10.0;     ///< Rate of UVDAR fixes (lambda), Hz (> 0).
 };
 
 /// Introspection of the last model step (for recording and figures; not used by the loop).
@@ -49,6 +59,9 @@ class Onboard {
   bool final_goal_reached() const { return final_reached_; }
   const ModelTrace& trace() const { return trace_; }
   const AgentConfig& config() const { return config_; }
+  /// The UVDAR pipeline and its neighbor filter (null / empty without UVDAR).
+  const uvdar::Pipeline* uvdar_pipeline() const { return pipeline_.get(); }
+  const uvdar::NeighborFilter& uvdar_filter() const { return filter_; }
 
  private:
   const OwnState& own_at(double t_s) const;
@@ -56,6 +69,9 @@ class Onboard {
 
   AgentConfig config_;
   NeighborTracker tracker_;
+  std::unique_ptr<uvdar::Pipeline> pipeline_;
+  uvdar::NeighborFilter filter_;
+  double next_uvdar_t_s_ = -1.0;
   std::vector<double> history_t_s_;       // Ring buffer of own-state times.
   std::vector<OwnState> history_;         // Ring buffer of own states.
   std::size_t history_next_ = 0, history_size_ = 0;

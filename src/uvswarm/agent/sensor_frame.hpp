@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "uvswarm/geometry/types.hpp"
+#include "uvswarm/uvdar/detector.hpp"
 
 namespace uvswarm::agent {
 
@@ -38,6 +39,14 @@ struct ObstacleLine {
   Vec3 p_nearest_H = Vec3::Zero();  ///< Observed point nearest to the observer, in H, m (eq. (13)).
 };
 
+/// One UV camera frame (the uvdar and uvdar-points levels). On a real UAV the camera driver fills it.
+struct UvFrame {
+  bool fresh = false;                 ///< A new frame of this camera arrived this tick.
+  double t_s = 0.0;                   ///< Mid-exposure time, s.
+  uvdar::ImageView image;             ///< uvdar level: the 8-bit frame (data owned by the sender; null otherwise).
+  std::vector<uvdar::Point> points;   ///< uvdar-points level: detected marker centroids (no image).
+};
+
 /// Everything one agent's sensors delivered at time t_s.
 struct SensorFrame {
   double t_s = 0.0;                          ///< Time of this frame, s.
@@ -47,12 +56,14 @@ struct SensorFrame {
   bool obstacles_updated = false;            ///< A new obstacle-perception output arrived this tick.
   std::vector<ObstacleCircle> circles;       ///< Circles (valid when obstacles_updated).
   std::vector<ObstacleLine> lines;           ///< Lines (valid when obstacles_updated).
+  std::vector<UvFrame> uv;                   ///< One slot per UV camera (empty without UVDAR).
 
   void clear_outputs() {
     neighbors_updated = obstacles_updated = false;
     neighbors.clear();
     circles.clear();
     lines.clear();
+    for (auto& f : uv) f.fresh = false;
   }
 };
 

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/uvdar/blink.hpp"
+#include "uvswarm/uvdar/led_layout.hpp"
 #include "uvswarm/world/world.hpp"
 
 namespace uvswarm::sim {
@@ -26,6 +28,23 @@ std::string to_string(NeighborModel m);
 std::string to_string(ObstacleModel m);
 std::string to_string(FlightModel m);
 
+/// The UV cameras and markers of the uvdar-points and uvdar levels (docs/scenarios.md, docs/uvdar.md).
+struct UvdarSettings {
+  std::string layout = "quadrotor";      ///< LED layout: "quadrotor", "hexarotor550" or a layout file.
+  uvdar::LedLayout led_layout = uvdar::quadrotor_layout();  ///< The layout, loaded from `layout`.
+  uvdar::BlinkMode blink = uvdar::BlinkMode::kBinary;  ///< Code family (binary: 15 IDs; frequency: 7).
+  double fps = 60.0;                     ///< Camera frame rate = LED bit rate, Hz (> 0, < base rate).
+  double exposure_s = 0.001;             ///< Exposure time, s (> 0, < 1/fps).
+  double pixel_sigma_px = 0.3;           ///< uvdar-points: std of a marker centroid, px (>= 0).
+  double frame_drop = 0.0;               ///< Probability a camera frame is lost, [0, 1).
+  double max_range_m = 20.0;             ///< UAVs further than this are not drawn at all, m (> 0).
+  bool sun = false;                      ///< A sun in the sky (set by sun_azimuth/sun_elevation).
+  double sun_azimuth_rad = 0.0;          ///< Direction of the sun in W (azimuth from x), rad.
+  double sun_elevation_rad = 0.3;        ///< Elevation of the sun above the horizon, rad.
+  double sun_radius_px = 12.0;           ///< Radius of its saturated disk, px.
+  int reflections = 0;                   ///< Steady small reflections of the sun (below the horizon).
+};
+
 struct NeighborPerception {
   NeighborModel model = NeighborModel::kIdeal;
   double rate_hz = 10.0;             ///< Output rate of direct localization, Hz (> 0).
@@ -37,6 +56,7 @@ struct NeighborPerception {
   double sigma_elevation_rad = 0.0;  ///< Std of the elevation error (noisy), rad.
   double dropout = 0.0;              ///< Probability a detection is lost (noisy), [0, 1].
   double latency_s = 0.0;            ///< Delay from measurement to delivery (noisy), s (>= 0).
+  UvdarSettings uvdar;               ///< uvdar-points and uvdar levels.
 };
 
 struct ObstaclePerception {

@@ -170,6 +170,30 @@ void read_swarm(MapReader& r, Scenario& s) {
   r.finish();
 }
 
+void read_uvdar(MapReader& u, Scenario& s) {
+  UvdarSettings& c = s.neighbors.uvdar;
+  c.layout = u.text("layout", c.layout);
+  try {
+    c.led_layout = uvdar::led_layout_by_name(c.layout);
+  } catch (const world::InputError& e) {
+    u.fail("layout", std::string("cannot use this LED layout: ") + e.what());
+  }
+  const std::string blink = u.choice("blink", "binary", {"binary", "frequency"});
+  c.blink = blink == "binary" ? uvdar::BlinkMode::kBinary : uvdar::BlinkMode::kFrequency;
+  c.fps = u.number("fps", c.fps, 0.0, 1.0 / s.dt_s, kExclusive);
+  c.exposure_s = u.number("exposure", c.exposure_s, 0.0, 1.0 / c.fps, kExclusive);
+  c.pixel_sigma_px = u.number("pixel_sigma", c.pixel_sigma_px, 0.0, 50.0);
+  c.frame_drop = u.number("frame_drop", c.frame_drop, 0.0, 1.0);
+  if (c.frame_drop >= 1.0) u.fail("frame_drop", "frame_drop must be < 1 (every frame lost)");
+  c.max_range_m = u.number("max_range", c.max_range_m, 0.0, kInf, kExclusive);
+  if (u.has("sun_azimuth") || u.has("sun_elevation")) c.sun = true;
+  c.sun_azimuth_rad = u.number("sun_azimuth", c.sun_azimuth_rad, -2 * M_PI, 2 * M_PI);
+  c.sun_elevation_rad = u.number("sun_elevation", c.sun_elevation_rad, -M_PI_2, M_PI_2);
+  c.sun_radius_px = u.number("sun_radius", c.sun_radius_px, 0.0, 200.0, kExclusive);
+  c.reflections = u.integer("reflections", c.reflections, 0, 50);
+  u.finish();
+}
+
 void read_perception(std::optional<MapReader> r, Scenario& s) {
   NeighborPerception& n = s.neighbors;
   n.rate_hz = s.swarm.agent.model.rate_hz;
@@ -178,8 +202,6 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
     const std::string m = nb->choice("model", "ideal", {"ideal", "noisy", "uvdar-points", "uvdar"});
     n.model = m == "ideal" ? NeighborModel::kIdeal : m == "noisy" ? NeighborModel::kNoisy
               : m == "uvdar-points" ? NeighborModel::kUvdarPoints : NeighborModel::kUvdar;
-    if (n.model == NeighborModel::kUvdarPoints || n.model == NeighborModel::kUvdar)
-      nb->fail("model", "perception.neighbors.model '" + m + "' is not implemented yet (issue: UVDAR); use ideal or noisy");
     n.rate_hz = nb->number("rate", n.rate_hz, 0.0, 1.0 / s.dt_s, kExclusive);
     n.range_m = nb->number("range", n.range_m, 0.0, kInf, kExclusive);
     n.fov_azimuth_rad = nb->number("fov_azimuth", n.fov_azimuth_rad, 0.0, 2 * M_PI, kExclusive);
@@ -189,6 +211,7 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
     n.sigma_elevation_rad = nb->number("sigma_elevation", n.sigma_elevation_rad, 0.0, kInf);
     n.dropout = nb->number("dropout", n.dropout, 0.0, 1.0);
     n.latency_s = nb->number("latency", n.latency_s, 0.0, 1.0);
+    if (auto u = nb->map("uvdar")) read_uvdar(*u, s);
     // A noise parameter set on the command line for the ideal model is ignored: say so rather than
     // stay silent (the file's own values, for when it is switched to noisy, are not mentioned).
     if (n.model == NeighborModel::kIdeal) {
@@ -302,6 +325,19 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
   s.swarm.agent.base_rate_hz = 1.0 / s.dt_s;
   s.swarm.agent.own_history_s = s.neighbors.latency_s + 0.5;
+  if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints) {
+    const UvdarSettings& u = s.neighbors.uvdar;
+    uvdar::PipelineConfig pc;
+    pc.codebook = u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
+    pc.layout = u.led_layout;
+    if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
+    if (s.swarm.count > pc.codebook.size())
+      r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +
+                          uvdar::to_string(u.blink) + "' has " + std::to_string(pc.codebook.size()));
+    s.swarm.agent.uvdar = std::move(pc);
+    s.swarm.agent.uvdar_rate_hz = s.neighbors.rate_hz;
+    s.swarm.agent.own_history_s = std::max(s.swarm.agent.own_history_s, 1.0);
+  }
 
   if (forest) {
     const double start_r = std::max(st.region_radii_m.x(), st.region_radii_m.y());

@@ -54,6 +54,11 @@ Simulator::Simulator(const Scenario& sc, int threads)
   nonfinite_.assign(n, 0);
   lattice_spacing_m_ = sc.output.lattice_spacing_m > 0.0 ? sc.output.lattice_spacing_m
                                                          : swarm::pair_equilibrium_spacing_m(sc.swarm.agent.model);
+  if (sc.neighbors.model == NeighborModel::kUvdar || sc.neighbors.model == NeighborModel::kUvdarPoints) {
+    uv_obstacles_ = std::make_unique<ObstacleIndex>(sc.world, sc.neighbors.uvdar.max_range_m + 1.0);
+    uv_ = std::make_unique<UvSensorSim>(sc, *uv_obstacles_);
+    for (auto& f : frames_) f.uv.resize(static_cast<std::size_t>(uv_->cameras()));
+  }
   summary_.min_uav_distance_m = std::numeric_limits<double>::infinity();
   summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
   summary_.lattice_spacing_m = lattice_spacing_m_;
@@ -70,7 +75,10 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
     frame.own.v_W = state_.v_W[i];
     frame.own.yaw_rad = state_.yaw_rad[i];
 
-    if (neighbor_tick) {
+    if (uv_) {
+      const UvTruth truth{t, &state_.p_W, &state_.v_W, &state_.yaw_rad};
+      uv_->sense(i, truth, uv_grid_, frame);
+    } else if (neighbor_tick) {
       auto& measured = scratch_[i];
       measured.clear();
       synthesize_neighbors(sc_.neighbors, i, t, state_.p_W, state_.yaw_rad, perception_grid_, neighbor_rng_[i], measured);
@@ -161,9 +169,11 @@ void Simulator::check_contacts() {
 void Simulator::step() {
   const bool neighbor_tick = state_.tick % neighbor_period_ticks_ == 0;
   const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
-  if (neighbor_tick) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
+  if (neighbor_tick && !uv_) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
+  if (uv_) uv_grid_.build(state_.p_W, sc_.neighbors.uvdar.max_range_m);
   const int n = sc_.swarm.count;
-  if (n < kMinParallelAgents) {
+  // Rendering and decoding UV frames is heavy: worth the workers from two agents on.
+  if (n < (uv_ ? 2 : kMinParallelAgents)) {
     // Waking workers costs more than a handful of agents.
     sense_and_decide(0, n, neighbor_tick, obstacle_tick);
     fly(0, n);

@@ -2,6 +2,7 @@
 // level, metrics. `Simulator` holds the immutable Scenario and the mutable SimState apart.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "uvswarm/sim/perception.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/thread_pool.hpp"
+#include "uvswarm/sim/uv_sensor.hpp"
 
 namespace uvswarm::sim {
 
@@ -74,6 +76,10 @@ class Simulator {
 
   const SimState& state() const { return state_; }
   const agent::Onboard& onboard(int i) const { return agents_[i]; }
+  /// The last sensor frame of agent i (for figures and tests).
+  const agent::SensorFrame& sensor_frame(int i) const { return frames_[i]; }
+  /// The UV camera simulation (null unless neighbors are uvdar or uvdar-points).
+  const UvSensorSim* uv_sensor() const { return uv_.get(); }
 
  private:
   void sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick);
@@ -93,7 +99,9 @@ class Simulator {
   struct Pending { double deliver_t_s; agent::NeighborDetection det; };
   std::vector<std::vector<Pending>> pending_;   // Detections in flight (latency), per agent.
   std::vector<std::vector<agent::NeighborDetection>> scratch_;  // Per agent.
-  UniformGrid perception_grid_, contact_grid_, metric_grid_;
+  UniformGrid perception_grid_, contact_grid_, metric_grid_, uv_grid_;
+  std::unique_ptr<ObstacleIndex> uv_obstacles_;  // Obstacles within the UV cameras' range.
+  std::unique_ptr<UvSensorSim> uv_;
   long neighbor_period_ticks_, obstacle_period_ticks_;
 
   // Run bookkeeping.

@@ -1,0 +1,111 @@
+// The UV cameras of every UAV, synthesized from the truth (the `uvdar-points` and `uvdar` levels).
+//
+// Per agent, every camera frame (the cameras of one UAV are triggered together, at fps, with a
+// random trigger offset per UAV) and per other UAV within `max_range_m`:
+//   for every LED of the target's layout: position and axis in W at the frame time (positions are
+//   extrapolated from the tick with the velocity); the LED shines toward the camera when the camera
+//   is inside its cone (relative intensity cos^m); its blink state is the on-fraction of the
+//   target's code during the exposure (the target's LED clock has its own random offset); the line
+//   of sight must clear every obstacle (cylinders, walls) and every other UAV's body sphere; the
+//   LEDs of one arm end are one blob (energies add); the blob must project inside the image.
+//   The observer's own LEDs are drawn too (they fall inside its own-body mask).
+//   The sun, when the scenario has one, is a saturated disk where its direction projects, and
+//   `reflections` small steady blobs at fixed directions below the horizon.
+// `uvdar`: the blobs are rendered (renderer.hpp) into the agent's frame buffers and the agent gets
+// views of them. `uvdar-points`: the blob centres with Gaussian pixel noise, kept when their peak
+// reaches the detector threshold, minus those within the detector's sun radius of a sun disk, plus
+// the small reflections as points; no image.
+// A camera frame is lost with probability frame_drop (the agent gets nothing for it).
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "uvswarm/agent/sensor_frame.hpp"
+#include "uvswarm/sim/grid.hpp"
+#include "uvswarm/sim/perception.hpp"
+#include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/uvdar/blink.hpp"
+#include "uvswarm/uvdar/camera_rig.hpp"
+#include "uvswarm/uvdar/led_layout.hpp"
+#include "uvswarm/uvdar/renderer.hpp"
+#include "uvswarm/world/random.hpp"
+
+namespace uvswarm::sim {
+
+/// What the sensor needs to know of the truth at the current tick.
+struct UvTruth {
+  double t_s = 0.0;
+  const std::vector<Vec3>* p_W = nullptr;
+  const std::vector<Vec3>* v_W = nullptr;
+  const std::vector<double>* yaw_rad = nullptr;
+};
+
+class UvSensorSim {
+ public:
+  /// `obstacles` must outlive this object; built with a range >= uvdar.max_range_m.
+  UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles);
+
+  /// The frames agent `observer` took since the previous tick, written into frame.uv (one slot per
+  /// camera; `fresh` set for each delivered frame). `grid` holds every UAV, cell >= max_range_m.
+  /// Thread-safe for distinct observers.
+  void sense(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame);
+
+  int cameras() const { return static_cast<int>(mounts_.size()); }
+  /// The ID (code index) agent i blinks.
+  int id_of(int agent) const { return agent % book_.size(); }
+  const uvdar::Codebook& codebook() const { return book_; }
+  const uvdar::LedLayout& layout() const { return layout_; }
+  const std::vector<uvdar::CameraMount>& mounts() const { return mounts_; }
+  const uvdar::RenderParams& render_params() const { return renderer_.params(); }
+
+  /// The blobs of the latest frame of (observer, camera): for figures and tests.
+  const std::vector<uvdar::Blob>& last_blobs(int observer, int camera) const {
+    return agents_[static_cast<std::size_t>(observer)].blobs[static_cast<std::size_t>(camera)];
+  }
+  /// Where each of last_blobs came from: (UAV index, marker point index of its layout).
+  const std::vector<std::pair<int, int>>& last_blob_sources(int observer, int camera) const {
+    return agents_[static_cast<std::size_t>(observer)].sources[static_cast<std::size_t>(camera)];
+  }
+  /// The disks (sun, reflections) of the latest frame of (observer, camera).
+  const std::vector<uvdar::Disk>& last_disks(int observer, int camera) const {
+    return agents_[static_cast<std::size_t>(observer)].disks[static_cast<std::size_t>(camera)];
+  }
+  /// The own-body mask of camera c (255 = free).
+  const std::vector<std::uint8_t>& mask(int camera) const { return masks_[static_cast<std::size_t>(camera)]; }
+
+ private:
+  struct AgentState {
+    double led_phase_s = 0.0;     // LED clock offset.
+    double trigger_phase_s = 0.0; // Camera trigger offset.
+    long next_frame = 0;          // Index of the next camera frame.
+    world::Rng rng;
+    std::vector<std::vector<uvdar::Blob>> blobs;        // Per camera, scratch.
+    std::vector<std::vector<uvdar::Disk>> disks;        // Per camera, scratch.
+    std::vector<std::vector<std::pair<int, int>>> sources;  // Per camera: (UAV, marker) of each blob.
+    std::vector<std::vector<std::uint8_t>> images;      // Per camera (uvdar level).
+    std::vector<int> near;                              // Scratch: UAVs near the observer.
+  };
+
+  void blobs_for_camera(int observer, int camera, double t_frame, const UvTruth& truth, AgentState& a);
+  bool occluded(const Vec3& from_W, const Vec3& to_W, int observer, int target, const UvTruth& truth,
+                double t_frame, const AgentState& a) const;
+
+  const Scenario& sc_;
+  const ObstacleIndex& obstacles_;
+  UvdarSettings cfg_;
+  uvdar::Codebook book_;
+  uvdar::LedLayout layout_;
+  std::vector<Vec3> marker_points_B_;
+  std::vector<std::vector<int>> leds_at_;
+  uvdar::OcamModel camera_;
+  std::vector<uvdar::CameraMount> mounts_;
+  std::vector<std::vector<std::uint8_t>> masks_;  // Own-body mask per camera (same airframe for all).
+  uvdar::Renderer renderer_;
+  uvdar::DetectorParams detector_;
+  std::vector<Vec3> reflections_W_;               // Unit directions of the sun's reflections.
+  std::vector<AgentState> agents_;
+};
+
+}  // namespace uvswarm::sim
