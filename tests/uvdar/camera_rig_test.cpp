@@ -44,8 +44,8 @@ TEST(CameraRig, DefaultMountsLookLeftAndRight) {
   EXPECT_EQ(left.R_BC.col(2), Vec3::UnitY());
   EXPECT_EQ(right.R_BC.col(0), -Vec3::UnitX());
   EXPECT_EQ(right.R_BC.col(2), -Vec3::UnitY());
-  EXPECT_EQ(left.t_BC_m, Vec3(0.0, 0.1, 0.05));
-  EXPECT_EQ(right.t_BC_m, Vec3(0.0, -0.1, 0.05));
+  EXPECT_EQ(left.t_BC_m, Vec3(0.0, 0.14, -0.02));
+  EXPECT_EQ(right.t_BC_m, Vec3(0.0, -0.14, -0.02));
 }
 
 TEST(CameraRig, OpticalAxesProjectToTheDistortionCentre) {
@@ -71,79 +71,56 @@ TEST(CameraRig, OpticalAxesProjectToTheDistortionCentre) {
   }
 }
 
-TEST(CameraRig, RaysUpAndOutAreFreeRaysDownAndInwardHit) {
-  const AirframeShape frame;  // 0.35 m radius, 0.06 m half height
-  const Vec3 lens = default_camera_mounts()[0].t_BC_m;  // (0, 0.1, 0.05): inside the envelope
-  // Up and horizontally outward: free (the horizon must stay visible).
-  EXPECT_FALSE(ray_hits_airframe(lens, Vec3::UnitZ(), frame));
-  EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, 45.0), frame));
+TEST(CameraRig, RaysOutwardAreFreeTheBodyAndThePropellersHide) {
+  const AirframeShape frame;  // body r 0.12 m, |z| <= 0.05; props r 0.127 m at 0.245 m, z = 0.05
+  const Vec3 lens = default_camera_mounts()[0].t_BC_m;  // (0, 0.14, -0.02): on the body's rim
+  // Outward, level, up or down: free (the lens is outside the body and below the propellers).
   EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, 0.0), frame));
-  EXPECT_FALSE(ray_hits_airframe(lens, dir(0.0, 0.0), frame));    // tangential, forward
-  EXPECT_FALSE(ray_hits_airframe(lens, dir(180.0, 0.0), frame));  // tangential, backward
-  // Down-outward: free while it leaves through the rim before the bottom face. Straight out along
-  // +y the rim is 0.25 m away and the bottom 0.11 m down: the limit is atan(0.11 / 0.25) = 23.7 deg.
-  EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, -10.0), frame));
-  EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, -23.0), frame));
-  EXPECT_TRUE(ray_hits_airframe(lens, dir(90.0, -24.5), frame));
-  EXPECT_TRUE(ray_hits_airframe(lens, dir(90.0, -60.0), frame));
-  EXPECT_TRUE(ray_hits_airframe(lens, -Vec3::UnitZ(), frame));
-  // Toward the body centre: hit, down or level.
-  EXPECT_TRUE(ray_hits_airframe(lens, dir(-90.0, -20.0), frame));
+  EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, 45.0), frame));
+  EXPECT_FALSE(ray_hits_airframe(lens, dir(90.0, -60.0), frame));
+  EXPECT_FALSE(ray_hits_airframe(lens, -Vec3::UnitZ(), frame));
+  EXPECT_FALSE(ray_hits_airframe(lens, dir(0.0, -5.0), frame));  // tangential, forward and a little down
+  // Back through the body: hit.
   EXPECT_TRUE(ray_hits_airframe(lens, dir(-90.0, 0.0), frame));
-  EXPECT_TRUE(ray_hits_airframe(lens, dir(-60.0, -5.0), frame));
-
-  // A lens outside the disk: hit exactly when the ray runs through the disk's volume.
+  EXPECT_TRUE(ray_hits_airframe(lens, dir(-90.0, -20.0), frame));
+  // Up toward the front-left and rear-left propellers: hit; level under them: free.
+  for (double x : {0.1732, -0.1732}) {
+    EXPECT_TRUE(ray_hits_airframe(lens, (Vec3(x, 0.1732, 0.05) - lens).normalized(), frame)) << x;
+    EXPECT_FALSE(ray_hits_airframe(lens, (Vec3(x, 0.1732, -0.02) - lens).normalized(), frame)) << x;
+  }
+  // A lens far outside: hit exactly when the ray runs through the body or a propeller.
   const Vec3 above(0.0, 0.0, 0.5);
   EXPECT_TRUE(ray_hits_airframe(above, -Vec3::UnitZ(), frame));
-  EXPECT_TRUE(ray_hits_airframe(above, (Vec3(0.3, 0.0, 0.0) - above).normalized(), frame));
-  EXPECT_FALSE(ray_hits_airframe(above, (Vec3(0.4, 0.0, 0.0) - above).normalized(), frame));
+  EXPECT_TRUE(ray_hits_airframe(above, (Vec3(0.1732, 0.1732, 0.05) - above).normalized(), frame));
+  EXPECT_FALSE(ray_hits_airframe(above, (Vec3(0.3, 0.0, 0.0) - above).normalized(), frame));
   EXPECT_FALSE(ray_hits_airframe(above, Vec3::UnitZ(), frame));
   const Vec3 beside(1.0, 0.0, 0.0);
   EXPECT_TRUE(ray_hits_airframe(beside, -Vec3::UnitX(), frame));
   EXPECT_FALSE(ray_hits_airframe(beside, Vec3::UnitX(), frame));
-  EXPECT_FALSE(ray_hits_airframe(beside, dir(180.0, 10.0), frame));  // passes over: z = 0.11 at the rim
-  // The lens' housing (the first millimetre) does not count: a lens just outside the rim corner
-  // whose ray cuts through the corner between 0.28 and 0.71 mm is free; 3 mm lower the same ray
-  // stays inside up to 4.9 mm and hits.
-  const Vec3 up_inward = Vec3(-1.0, 0.0, 1.0).normalized();
-  EXPECT_FALSE(ray_hits_airframe(Vec3(0.3502, 0.0, 0.0595), up_inward, frame));
-  EXPECT_TRUE(ray_hits_airframe(Vec3(0.3502, 0.0, 0.0565), up_inward, frame));
+  EXPECT_FALSE(ray_hits_airframe(beside, dir(180.0, 10.0), frame));  // passes over everything
 }
 
-TEST(CameraRig, OwnBodyMaskHidesTheBottomAndKeepsTheUpperHalf) {
+TEST(CameraRig, OwnBodyMaskHidesThePropellersAndKeepsTheHorizon) {
   const OcamModel& cam = default_camera();
   const auto mounts = default_camera_mounts();
   const std::vector<std::uint8_t> mask = own_body_mask(cam, mounts[0], AirframeShape{});
   ASSERT_EQ(mask.size(), static_cast<std::size_t>(cam.width_px * cam.height_px));
-
   std::size_t masked = 0;
   for (const std::uint8_t v : mask) {
     ASSERT_TRUE(v == 0 || v == 255);
     masked += v == 0;
   }
   const double fraction = static_cast<double>(masked) / static_cast<double>(mask.size());
-  EXPECT_GT(fraction, 0.15);  // the airframe below the lens
-  EXPECT_LT(fraction, 0.45);  // but not the horizon
-  // Bottom centre and bottom corners: the body. Centre and the upper half: free.
-  EXPECT_EQ(at(mask, cam, cam.height_px - 1, 364), 0);
-  EXPECT_EQ(at(mask, cam, cam.height_px - 1, 0), 0);
-  EXPECT_EQ(at(mask, cam, cam.height_px - 1, cam.width_px - 1), 0);
+  EXPECT_GT(fraction, 0.005);  // the propellers near the image's sides
+  EXPECT_LT(fraction, 0.25);   // but not the scene
+  // The optical axis, the horizon row in the middle half, straight down: free.
   EXPECT_EQ(at(mask, cam, 230, 364), 255);
-  for (int row = 0; row < 229; ++row)
-    for (int col = 0; col < cam.width_px; ++col) ASSERT_EQ(at(mask, cam, row, col), 255) << row << ", " << col;
-  // Below the centre, each column is free down to one row and masked from there on (one body,
-  // seen from above).
-  for (int col = 0; col < cam.width_px; ++col) {
-    int row = 229;
-    while (row < cam.height_px && at(mask, cam, row, col) == 255) ++row;
-    for (int r = row; r < cam.height_px; ++r) ASSERT_EQ(at(mask, cam, r, col), 0) << r << ", " << col;
-  }
-  // Under the optical axis the limit is 23.7 deg below the horizon (RaysUpAndOut...): the pixel of
-  // 22 deg is free, that of 26 deg masked.
-  const Pixel free_px = project_C(cam, mounts[0].R_BC.transpose() * dir(90.0, -22.0));
-  const Pixel hit_px = project_C(cam, mounts[0].R_BC.transpose() * dir(90.0, -26.0));
-  EXPECT_EQ(at(mask, cam, static_cast<int>(std::lround(free_px.row_px)), static_cast<int>(std::lround(free_px.col_px))), 255);
-  EXPECT_EQ(at(mask, cam, static_cast<int>(std::lround(hit_px.row_px)), static_cast<int>(std::lround(hit_px.col_px))), 0);
+  for (int col = 200; col < 550; ++col) ASSERT_EQ(at(mask, cam, 229, col), 255) << col;
+  const Pixel down = project_C(cam, mounts[0].R_BC.transpose() * dir(90.0, -45.0));
+  EXPECT_EQ(at(mask, cam, static_cast<int>(std::lround(down.row_px)), static_cast<int>(std::lround(down.col_px))), 255);
+  // The front-left propeller's centre: masked.
+  const Pixel prop = project_C(cam, mounts[0].R_BC.transpose() * (Vec3(0.1732, 0.1732, 0.05) - mounts[0].t_BC_m));
+  EXPECT_EQ(at(mask, cam, static_cast<int>(std::lround(prop.row_px)), static_cast<int>(std::lround(prop.col_px))), 0);
 }
 
 TEST(CameraRig, LeftAndRightMasksAreEqualBySymmetry) {
@@ -172,7 +149,8 @@ TEST(CameraRig, PixelsOutsideTheCalibratedFieldAreMasked) {
         ++dead_top;
         ASSERT_EQ(at(mask, wide, row, col), 0) << row << ", " << col;
       } else {
-        ASSERT_EQ(at(mask, wide, row, col), 255) << row << ", " << col;  // up: free
+        const bool hidden = ray_hits_airframe(left.t_BC_m, left.R_BC * r, AirframeShape{});
+        ASSERT_EQ(at(mask, wide, row, col), hidden ? 0 : 255) << row << ", " << col;
       }
     }
   EXPECT_GT(dead_top, 1000);

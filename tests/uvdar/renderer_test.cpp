@@ -86,10 +86,36 @@ TEST(Renderer, LedEnergyFallsAsInverseSquareAndScalesWithExposureAndOnFraction) 
 
 TEST(Renderer, BlobPeakIsTheCentralPixelsShare) {
   RenderParams p = default_render_params();
+  p.halo_fraction = 0.0;  // the core alone first
   p.psf_sigma_px = 3.0;  // wide: the Gaussian's peak density E / (2 pi sigma^2)
   EXPECT_NEAR(blob_peak_dn(p, 1000.0), 1000.0 / (2.0 * M_PI * 9.0), 0.01 * 1000.0 / (2.0 * M_PI * 9.0));
   p.psf_sigma_px = 0.05;  // sharp: all of it in one pixel
   EXPECT_NEAR(blob_peak_dn(p, 1000.0), 1000.0, 1e-6);
+  // With a halo, the centre pixel also gets the halo's central share.
+  p.halo_fraction = 0.1;
+  p.halo_sigma_px = 3.0;
+  EXPECT_NEAR(blob_peak_dn(p, 1000.0), 900.0 + 100.0 / (2.0 * M_PI * 9.0), 0.02);
+}
+
+TEST(Renderer, WindowSumGrowsAfterThePeakSaturates) {
+  // What the decoder relies on to tell a full blob from a partial one at close range.
+  const RenderParams p = default_render_params();
+  const double e = led_energy_dn(p, 1.0, 1.0, 1.0);
+  EXPECT_EQ(std::min(255.0, blob_peak_dn(p, e)), std::min(255.0, blob_peak_dn(p, 0.5 * e)));  // both saturated
+  EXPECT_GT(blob_window_sum_dn(p, e), 1.3 * blob_window_sum_dn(p, 0.5 * e));
+  // And the rendered frame agrees: the detector's sum of a full blob exceeds a half one's.
+  const Renderer r = make_renderer(p);
+  Rng rng(2, 0, 0);
+  std::vector<std::uint8_t> f;
+  Detector detector;
+  r.render({Blob{200.0, 200.0, e}}, {}, nullptr, rng, f);
+  const auto full = detector.detect(r.view(f));
+  r.render({Blob{200.0, 200.0, 0.5 * e}}, {}, nullptr, rng, f);
+  const auto half = detector.detect(r.view(f));
+  ASSERT_EQ(full.size(), 1u);
+  ASSERT_EQ(half.size(), 1u);
+  EXPECT_GT(full[0].sum, 1.3 * half[0].sum);
+  EXPECT_NEAR(full[0].sum, blob_window_sum_dn(p, e), 0.25 * full[0].sum);
 }
 
 TEST(Renderer, RejectsBadParameters) {
@@ -258,7 +284,7 @@ TEST(Renderer, SunDiskSaturatesAndIsNotAMarker) {
   const Renderer r = make_renderer(p);
   Rng rng(4, 0, 0);
   std::vector<std::uint8_t> f;
-  const Disk sun{400.0, 150.0, 14.0, 255.0, 3.0};
+  const Disk sun{400.0, 150.0, 14.0, 400.0, 3.0};  // far brighter than saturation, as a sun is
   const Blob near_sun{420.0, 160.0, led_energy_dn(p, 4.0, 1.0, 1.0)};  // within 25 px: suppressed
   const Blob far_led{150.0, 300.0, led_energy_dn(p, 4.0, 1.0, 1.0)};
   r.render({near_sun, far_led}, {sun}, nullptr, rng, f);

@@ -1,5 +1,6 @@
 #include "uvswarm/agent/onboard.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "uvswarm/geometry/check.hpp"
@@ -161,6 +162,16 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
   command_.v_ref_W = rotate_yaw(own.yaw_rad, trace_.out.v_mps);
+  if (config_.altitude_band_m > 0.0 && !goals.empty()) {
+    // Outside the band, no vertical velocity away from it; near its edge, slow down toward it.
+    const double dz = own.p_W.z() - goals[goal_index_].z();
+    const double room_up = config_.altitude_band_m - dz, room_down = config_.altitude_band_m + dz;
+    double& vz = command_.v_ref_W.z();
+    const double k = 1.0;  // 1/s: the vertical speed allowed per metre of room left
+    vz = std::clamp(vz, -std::max(0.0, k * room_down), std::max(0.0, k * room_up));
+    if (room_up < 0.0) vz = std::min(vz, k * room_up);
+    if (room_down < 0.0) vz = std::max(vz, -k * room_down);
+  }
   command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, trace_.out.r_d_m);
   command_.yaw_ref_rad = own.yaw_rad;
 }

@@ -28,6 +28,10 @@ struct AgentConfig {
   TrackerParams tracker;           ///< Neighbor tracking.
   double obstacle_margin_m = 0.0;  ///< Obstacles are inflated by this much (the UAV's own radius) before
                                    ///< they become virtual particles, m (>= 0).
+  /// Altitude band: the commanded velocity never takes the UAV further than this above or below the
+  /// current goal's altitude, m (0: off). UVDAR sees neighbors only within about +-50 deg of the
+  /// horizon (LED cones, lens, propellers), so a swarm that stacks vertically goes blind.
+  double altitude_band_m = 0.0;
   double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
   double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
   /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through

@@ -156,6 +156,8 @@ void read_swarm(MapReader& r, Scenario& s) {
   else sw.goals_W = r.vec3_list("goals");
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
   sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
+  sw.agent.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
+  if (!r.has("altitude_band")) sw.agent.altitude_band_m = -1.0;
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
   bool printed = false;
   sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);
@@ -170,6 +172,9 @@ void read_swarm(MapReader& r, Scenario& s) {
   r.finish();
 }
 
+// With UVDAR neighbors the swarm keeps within this of its goal's altitude unless swarm.altitude_band says otherwise.
+constexpr double kUvdarAltitudeBand_m = 0.25;
+
 void read_uvdar(MapReader& u, Scenario& s) {
   UvdarSettings& c = s.neighbors.uvdar;
   c.layout = u.text("layout", c.layout);
@@ -178,6 +183,7 @@ void read_uvdar(MapReader& u, Scenario& s) {
   } catch (const world::InputError& e) {
     u.fail("layout", std::string("cannot use this LED layout: ") + e.what());
   }
+  c.cameras = u.choice("cameras", c.cameras, {"three", "paper"});
   const std::string blink = u.choice("blink", "binary", {"binary", "frequency"});
   c.blink = blink == "binary" ? uvdar::BlinkMode::kBinary : uvdar::BlinkMode::kFrequency;
   c.fps = u.number("fps", c.fps, 0.0, 1.0 / s.dt_s, kExclusive);
@@ -323,6 +329,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.swarm.agent.goals_W = s.swarm.goals_W;
 
   s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
+  if (s.swarm.agent.altitude_band_m < 0.0 && s.neighbors.model != NeighborModel::kUvdar &&
+      s.neighbors.model != NeighborModel::kUvdarPoints)
+    s.swarm.agent.altitude_band_m = 0.0;
   s.swarm.agent.base_rate_hz = 1.0 / s.dt_s;
   s.swarm.agent.own_history_s = s.neighbors.latency_s + 0.5;
   if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints) {
@@ -330,12 +339,14 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     uvdar::PipelineConfig pc;
     pc.codebook = u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
     pc.layout = u.led_layout;
+    pc.mounts = uvdar::camera_rig(u.cameras);
     if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
     if (s.swarm.count > pc.codebook.size())
       r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +
                           uvdar::to_string(u.blink) + "' has " + std::to_string(pc.codebook.size()));
     s.swarm.agent.uvdar = std::move(pc);
     s.swarm.agent.uvdar_rate_hz = s.neighbors.rate_hz;
+    if (s.swarm.agent.altitude_band_m < 0.0) s.swarm.agent.altitude_band_m = kUvdarAltitudeBand_m;
     s.swarm.agent.own_history_s = std::max(s.swarm.agent.own_history_s, 1.0);
   }
 

@@ -96,7 +96,7 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
       book_(cfg_.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(cfg_.fps) : uvdar::frequency_codebook(cfg_.fps)),
       layout_(cfg_.led_layout),
       camera_(uvdar::default_camera()),
-      mounts_(uvdar::default_camera_mounts()),
+      mounts_(uvdar::camera_rig(cfg_.cameras)),
       renderer_(make_renderer(cfg_, sc.seed)) {
   marker_points_B_ = layout_.marker_points_B();
   leds_at_.resize(marker_points_B_.size());
@@ -267,11 +267,12 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
         if (peak < detector_.threshold) continue;
         const double x = b.x_px + cfg_.pixel_sigma_px * nx, y = b.y_px + cfg_.pixel_sigma_px * ny;
         if (masked(x, y) || near_sun(x, y)) continue;
-        out.points.push_back({x, y, static_cast<int>(peak)});
+        out.points.push_back({x, y, static_cast<int>(peak), uvdar::blob_window_sum_dn(rp, b.energy_dn)});
       }
       for (const auto& d : a.disks[cs])
         if (d.radius_px <= 3.0 && !masked(d.x_px, d.y_px) && !near_sun(d.x_px, d.y_px))
-          out.points.push_back({d.x_px, d.y_px, static_cast<int>(std::min(255.0, d.level_dn + rp.background_dn))});
+          out.points.push_back({d.x_px, d.y_px, static_cast<int>(std::min(255.0, d.level_dn + rp.background_dn)),
+                                std::min(255.0, d.level_dn) * 4.0});
     }
     out.fresh = !dropped;
   }

@@ -119,6 +119,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
       sc.seed = world::mix64(opt.seed ^ (key * 0x9e3779b97f4a7c15ULL));
       sc.swarm.count = 1 + n_targets;
       sc.neighbors.model = NeighborModel::kUvdar;
+      sc.neighbors.uvdar.cameras = "paper";  // The benchmark's observer has the paper's camera pair.
       const ObstacleIndex no_obstacles(sc.world, sc.neighbors.uvdar.max_range_m + 1.0);
       UvSensorSim uv(sc, no_obstacles);
       uvdar::PipelineConfig pc;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace uvswarm::uvdar {
 
@@ -62,18 +63,52 @@ std::vector<CameraMount> default_camera_mounts() {
   left.R_BC.col(0) = Vec3::UnitX();   // x_C = +x_B (image right is forward)
   left.R_BC.col(1) = -Vec3::UnitZ();  // y_C = -z_B (image down is down)
   left.R_BC.col(2) = Vec3::UnitY();   // z_C = +y_B (looks left)
-  left.t_BC_m = Vec3(0.0, 0.1, 0.05);
+  left.t_BC_m = Vec3(0.0, 0.14, -0.02);
 
   CameraMount right;
   right.name = "right";
   right.R_BC.col(0) = -Vec3::UnitX();  // x_C = -x_B (image right is backward)
   right.R_BC.col(1) = -Vec3::UnitZ();  // y_C = -z_B
   right.R_BC.col(2) = -Vec3::UnitY();  // z_C = -y_B (looks right)
-  right.t_BC_m = Vec3(0.0, -0.1, 0.05);
+  right.t_BC_m = Vec3(0.0, -0.14, -0.02);
   return {left, right};
 }
 
+std::vector<CameraMount> three_camera_mounts() {
+  auto yawed = [](const CameraMount& m, double yaw_rad) {
+    CameraMount r = m;
+    Mat3 Rz;
+    Rz << std::cos(yaw_rad), -std::sin(yaw_rad), 0, std::sin(yaw_rad), std::cos(yaw_rad), 0, 0, 0, 1;
+    r.R_BC = Rz * m.R_BC;
+    r.t_BC_m = Rz * m.t_BC_m;
+    return r;
+  };
+  const auto pair = default_camera_mounts();
+  constexpr double kForward = 5.0 * 3.14159265358979323846 / 180.0;
+  CameraMount back = yawed(pair[0], 3.14159265358979323846 / 2.0);  // left turned to look along -x_B
+  back.name = "back";
+  return {yawed(pair[0], -kForward), yawed(pair[1], kForward), back};
+}
+
+std::vector<CameraMount> camera_rig(const std::string& name) {
+  if (name == "paper") return default_camera_mounts();
+  if (name == "three") return three_camera_mounts();
+  throw std::invalid_argument("unknown camera rig '" + name + "' (paper, three)");
+}
+
 bool ray_hits_airframe(const Vec3& t_BC_m, const Vec3& d_B, const AirframeShape& frame) {
+  // Propellers: thin disks in the plane z = prop_height_m.
+  if (frame.props > 0 && d_B.z() != 0.0) {
+    const double t = (frame.prop_height_m - t_BC_m.z()) / d_B.z();
+    if (t > kMinHitDistance_m) {
+      const Vec3 q = t_BC_m + t * d_B;
+      for (int k = 0; k < frame.props; ++k) {
+        const double a = (45.0 + 360.0 * k / frame.props) * 3.14159265358979323846 / 180.0;
+        const double dx = q.x() - frame.arm_radius_m * std::cos(a), dy = q.y() - frame.arm_radius_m * std::sin(a);
+        if (dx * dx + dy * dy <= frame.prop_radius_m * frame.prop_radius_m) return true;
+      }
+    }
+  }
   const double R = frame.radius_m, h = frame.half_height_m;
   const Vec3& o = t_BC_m;
   double c0, c1, s0, s1;

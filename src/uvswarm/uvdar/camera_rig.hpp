@@ -22,14 +22,31 @@ struct CameraMount {
   Vec3 t_BC_m = Vec3::Zero();       ///< Lens viewpoint in B, m.
 };
 
-/// The two cameras of the paper: left and right, 0.1 m to each side of the centre, 0.05 m above it.
+/// A named rig: "paper" (default_camera_mounts()) or "three" (three_camera_mounts()).
+/// Throws std::invalid_argument for another name.
+std::vector<CameraMount> camera_rig(const std::string& name);
+
+/// Three cameras: the paper's left and right ones yawed 5 deg forward, so that they overlap ahead,
+/// and a third on the rear of the body looking back. The paper's pair alone leaves two blind wedges
+/// of about 7 deg (each lens covers 173 deg across its 752 columns), exactly ahead and behind,
+/// where the neighbors of a swarm flying in file are; all three look between the propellers.
+std::vector<CameraMount> three_camera_mounts();
+
+/// The two cameras of the paper: left and right, on the body's rim 0.14 m to each side of the centre,
+/// 2 cm below the centre plane.
 std::vector<CameraMount> default_camera_mounts();
 
-/// The airframe as the cameras see it: a flat disk of radius `radius_m` (arms and propellers),
-/// `half_height_m` thick, centred at the body origin.
+/// The airframe as the cameras see it: the central body, a vertical cylinder of radius `radius_m`
+/// and half height `half_height_m` about the body origin, and the propellers, horizontal disks of
+/// radius `prop_radius_m` at height `prop_height_m`, centred `arm_radius_m` from the origin at yaw
+/// 45 + k 360/props deg (the quadrotor of REFERENCE §2: arm ends 0.245 m out, 10" propellers).
 struct AirframeShape {
-  double radius_m = 0.35;
-  double half_height_m = 0.06;
+  double radius_m = 0.12;
+  double half_height_m = 0.05;
+  int props = 4;
+  double arm_radius_m = 0.245;
+  double prop_radius_m = 0.127;
+  double prop_height_m = 0.05;
 };
 
 /// The camera's own-body mask: 255 where the pixel's ray leaves the airframe disk unobstructed, 0

@@ -8,6 +8,12 @@
 
 namespace uvswarm::uvdar {
 
+namespace {
+// How bright a point is: its window sum when the detector gave one (it grows past saturation),
+// else its peak.
+double brightness(const Point& p) { return p.sum > 0.0 ? p.sum : static_cast<double>(p.peak); }
+}  // namespace
+
 BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::move(book)), params_(params) {
   UVSWARM_CHECK(book_.size() > 0, "a non-empty codebook");
   UVSWARM_CHECK(params_.window_frames >= 2 && params_.window_frames <= 64, "window of 2..64 frames");
@@ -29,9 +35,11 @@ BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::mov
   pairs_.reserve(1024);
 }
 
-int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double* confidence) const {
+int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
+                           std::uint64_t known) const {
   n = std::min(n, params_.window_frames);
-  const std::uint64_t mask = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
+  const std::uint64_t mask = (n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1)) & known;
+  n = __builtin_popcountll(mask);  // Bits that count.
   int best = std::numeric_limits<int>::max(), second = std::numeric_limits<int>::max(), best_id = -1;
   for (int k = 0; k + 1 < static_cast<int>(offset_.size()); ++k) {
     int d = std::numeric_limits<int>::max();
@@ -54,12 +62,14 @@ int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double
 }
 
 void BlinkDecoder::classify_track(MarkerTrack& t) const {
-  if (t.frames < params_.min_frames) {
+  const int n = std::min(t.frames, params_.window_frames);
+  const std::uint64_t window = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
+  if (t.frames < params_.min_frames || __builtin_popcountll(t.known & window) < params_.min_frames * 3 / 4) {
     t.id = -1;
     t.confidence = 0.0;
     return;
   }
-  t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence);
+  t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence, t.known);
 }
 
 void BlinkDecoder::push(const std::vector<Point>& points) {
@@ -109,10 +119,12 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
       t.vx_px += b * rx / frames;
       t.vy_px += b * ry / frames;
     }
-    const double peak = static_cast<double>(z.peak);
-    const bool on = t.on_level <= 0.0 || peak >= params_.on_level_fraction * t.on_level;
-    if (on) t.on_level = t.on_level <= 0.0 ? peak : 0.8 * t.on_level + 0.2 * peak;
+    const double level = brightness(z);
+    const bool on = t.on_level <= 0.0 || level >= params_.on_level_fraction * t.on_level;
+    const bool off = !on && level < params_.off_level_fraction * t.on_level;
+    if (on) t.on_level = t.on_level <= 0.0 ? level : 0.8 * t.on_level + 0.2 * level;
     t.bits = (t.bits << 1) | (on ? 1u : 0u);
+    t.known = (t.known << 1) | ((on || off) ? 1u : 0u);
     ++t.frames;
     ++t.hits;
     t.misses = 0;
@@ -123,6 +135,7 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
     if (track_hit_[ti]) continue;
     MarkerTrack& t = tracks_[ti];
     t.bits <<= 1;
+    t.known = (t.known << 1) | 1u;
     ++t.frames;
     ++t.misses;
     t.seen = false;
@@ -139,10 +152,11 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
     t.x_px = z.x_px;
     t.y_px = z.y_px;
     t.bits = 1;
+    t.known = 1;
     t.frames = 1;
     t.hits = 1;
     t.seen = true;
-    t.on_level = static_cast<double>(z.peak);
+    t.on_level = brightness(z);
     double best = params_.borrow_radius_px * params_.borrow_radius_px;
     for (std::size_t k = 0; k < established; ++k) {
       const MarkerTrack& o = tracks_[k];
@@ -168,7 +182,8 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
       const double dx = o.x_px - t.x_px, dy = o.y_px - t.y_px;
       if (dx * dx + dy * dy > r2) continue;
       const int n = std::min({t.frames, o.frames, params_.window_frames});
-      const std::uint64_t mask = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
+      const std::uint64_t mask = (n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1)) & t.known & o.known;
+      if (__builtin_popcountll(mask) < params_.sibling_min_overlap) continue;
       const int d = __builtin_popcountll((t.bits ^ o.bits) & mask);
       if (d < best_d || (d == best_d && n > best_n)) {
         // Two decoded neighbors with different IDs that both fit: ambiguous, take none.

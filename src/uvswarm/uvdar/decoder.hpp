@@ -10,8 +10,11 @@
 // are assigned to tracks greedily by distance to the prediction within a gate that grows with the
 // dark frames. A new track takes the image velocity of the nearest established track (markers of
 // one UAV move together in the image), so its first prediction is already right at high speed.
-// A point dimmer than `on_level_fraction` of the track's usual brightness counts as 0 (the LED went
-// off during the exposure; the renderer's partial blobs) but still updates the position.
+// Partial blobs (a bit edge inside the exposure): a point dimmer than `off_level_fraction` of the
+// track's usual brightness counts as 0, one between that and `on_level_fraction` is an *erasure*
+// (unknown bit, left out of every comparison), brighter is 1; each still updates the position.
+// Without erasures, an emitter whose LED clock puts its bit edges in the middle of the observer's
+// exposure (a fixed phase: both run at 60 Hz) reads every transition as "on" and is never decoded.
 //
 // Siblings: a marker that is faint (missed frames corrupt its history) or was just found gets the ID
 // of a decoded marker nearby that blinks in step with it (the other markers of the same UAV).
@@ -43,7 +46,8 @@ struct DecoderParams {
   double gate_new_px = 9.0;        ///< Gate of a track seen once and with no borrowed velocity, px.
   double gate_growth_px = 1.0;     ///< Added to the gate per dark frame, px.
   double borrow_radius_px = 40.0;  ///< New tracks borrow the velocity of an established track this near, px.
-  double on_level_fraction = 0.4;  ///< Dimmer hits than this fraction of the track's on-level read as 0.
+  double off_level_fraction = 0.25;  ///< Hits dimmer than this fraction of the track's on-level read as 0.
+  double on_level_fraction = 0.75;   ///< Hits at least this bright read as 1; in between: erasure.
   double position_gain = 0.8;      ///< Weight of the measurement in the position update, (0, 1].
   double velocity_gain = 0.4;      ///< Weight of the innovation in the velocity update, (0, 1].
   int max_tracks = 200;            ///< More points than this are ignored, count.
@@ -60,12 +64,13 @@ struct MarkerTrack {
   double x_px = 0.0, y_px = 0.0;    ///< Position estimate at the latest frame, px.
   double vx_px = 0.0, vy_px = 0.0;  ///< Image velocity, px/frame.
   std::uint64_t bits = 0;           ///< Blink history, bit 0 = latest frame.
+  std::uint64_t known = 0;          ///< Which bits of `bits` are known (0: erasure or before the track).
   int frames = 0;                   ///< Frames since the track began (history length).
   int hits = 0;                     ///< Frames with a point.
   int misses = 0;                   ///< Consecutive frames without a point.
   bool seen = false;                ///< A point was assigned in the latest frame.
   bool velocity_known = false;      ///< Velocity measured or borrowed.
-  double on_level = 0.0;            ///< Typical peak brightness when on.
+  double on_level = 0.0;            ///< Typical brightness when on (Point::sum, else peak).
   int id = -1;                      ///< Decoded ID (-1: none yet / rejected).
   double confidence = 0.0;          ///< (second-best - best distance) / bits, [0, 1].
   int best_distance = 0;            ///< Hamming distance to the decoded code.
@@ -87,7 +92,9 @@ class BlinkDecoder {
 
   /// Classifies a blink history of `n` bits (bit 0 latest). Returns the ID or -1; fills the
   /// distances and confidence. Exposed for tests and benchmarks.
-  int classify(std::uint64_t bits, int n, int* best_distance, double* confidence) const;
+  /// `known` marks the bits that count (default: all n).
+  int classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
+               std::uint64_t known = ~std::uint64_t{0}) const;
 
  private:
   void classify_track(MarkerTrack& t) const;

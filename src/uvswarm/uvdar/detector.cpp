@@ -103,6 +103,7 @@ Point centroid(const ImageView& img, int row, int col, int half, double backgrou
   pt.x_px = col + (sw > 0.0 ? sx / sw : 0.0);
   pt.y_px = row + (sw > 0.0 ? sy / sw : 0.0);
   pt.peak = peak;
+  pt.sum = sw;
   return pt;
 }
 

@@ -46,6 +46,9 @@ struct Point {
   double x_px = 0.0;   ///< Column of the sub-pixel centroid [px].
   double y_px = 0.0;   ///< Row of the sub-pixel centroid [px].
   int peak = 0;        ///< Intensity of the brightest pixel of the blob [0..255].
+  /// Background-subtracted sum of the centroid window [gray levels]: keeps growing after the peak
+  /// saturates (a saturated blob spreads), so that it tells a full blob from a partial one.
+  double sum = 0.0;
 };
 
 struct DetectorParams {

@@ -22,7 +22,7 @@ using geometry::Mat3;
 using geometry::Vec3;
 
 struct FilterParams {
-  double accel_sigma_mps2 = 2.0;      ///< Std of the neighbor's acceleration (process noise), m/s^2.
+  double accel_sigma_mps2 = 1.0;      ///< Std of the neighbor's acceleration (process noise), m/s^2.
   double initial_speed_sigma_mps = 2.0;  ///< Std of the velocity of a new track, m/s.
   int confirm_hits = 3;               ///< Fixes before a track is reported.
   double timeout_s = 1.5;             ///< Dropped this long after the last fix, s.

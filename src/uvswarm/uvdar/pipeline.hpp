@@ -36,7 +36,7 @@ struct PipelineConfig {
   RangingParams ranging;
   int own_id = -1;               ///< This UAV's own code (its reflections are not neighbors); -1: none.
   int recent_frames = 2;         ///< Markers seen within this many frames take part in ranging.
-  double cluster_split_px = 100.0;  ///< Markers of one ID further apart are different clusters, px.
+  double cluster_split_px = 300.0;  ///< Markers of one ID further apart are different clusters, px (a UAV 1 m away spans ~120 px).
 };
 
 /// One neighbor's fix at the output rate.

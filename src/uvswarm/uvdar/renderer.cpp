@@ -85,7 +85,8 @@ void pixel_fractions(double centre_px, double sigma_px, int lo, int hi, double* 
 /// The window of a blob, or an empty one for a blob that adds nothing.
 Window blob_window(const Blob& b, const RenderParams& p) {
   if (!(b.energy_dn > 0.0) || !std::isfinite(b.energy_dn)) return {};
-  const double half_px = blob_half_px(p.psf_sigma_px, b.energy_dn);
+  const double half_px = std::max(blob_half_px(p.psf_sigma_px, (1.0 - p.halo_fraction) * b.energy_dn),
+                                  p.halo_fraction > 0.0 ? blob_half_px(p.halo_sigma_px, p.halo_fraction * b.energy_dn) : 0.0);
   // Centre the window on the blob's pixel so that it is symmetric about the blob.
   return window_around(std::round(b.x_px), std::round(b.y_px), half_px, p.width_px, p.height_px);
 }
@@ -106,12 +107,18 @@ void add_blob(const Blob& b, const RenderParams& p, float* acc) {
   const Window win = blob_window(b, p);
   if (win.empty()) return;
   std::array<double, kMaxBlobWindow> wx{}, wy{};
-  pixel_fractions(b.x_px, p.psf_sigma_px, win.c0, win.c1, wx.data());
-  pixel_fractions(b.y_px, p.psf_sigma_px, win.r0, win.r1, wy.data());
-  for (int r = win.r0; r <= win.r1; ++r) {
-    const double row_dn = b.energy_dn * wy[static_cast<std::size_t>(r - win.r0)];
-    float* line = acc + static_cast<std::ptrdiff_t>(r) * p.width_px;
-    for (int c = win.c0; c <= win.c1; ++c) line[c] += static_cast<float>(row_dn * wx[static_cast<std::size_t>(c - win.c0)]);
+  // The sharp core, then the faint wide halo (lens scatter), each integrated over the pixels.
+  const double parts[2][2] = {{(1.0 - p.halo_fraction) * b.energy_dn, p.psf_sigma_px},
+                              {p.halo_fraction * b.energy_dn, p.halo_sigma_px}};
+  for (const auto& part : parts) {
+    if (!(part[0] > 0.0)) continue;
+    pixel_fractions(b.x_px, part[1], win.c0, win.c1, wx.data());
+    pixel_fractions(b.y_px, part[1], win.r0, win.r1, wy.data());
+    for (int r = win.r0; r <= win.r1; ++r) {
+      const double row_dn = part[0] * wy[static_cast<std::size_t>(r - win.r0)];
+      float* line = acc + static_cast<std::ptrdiff_t>(r) * p.width_px;
+      for (int c = win.c0; c <= win.c1; ++c) line[c] += static_cast<float>(row_dn * wx[static_cast<std::size_t>(c - win.c0)]);
+    }
   }
 }
 
@@ -192,6 +199,8 @@ void check_params(const RenderParams& p) {
   if (!(p.read_noise_dn >= 0.0) || !std::isfinite(p.read_noise_dn)) fail("read_noise_dn must be >= 0");
   if (!(p.gain_dn_per_e >= 0.0) || !std::isfinite(p.gain_dn_per_e)) fail("gain_dn_per_e must be >= 0");
   if (!(p.psf_sigma_px > 0.0) || !std::isfinite(p.psf_sigma_px)) fail("psf_sigma_px must be > 0");
+  if (!(p.halo_fraction >= 0.0 && p.halo_fraction < 1.0)) fail("halo_fraction must be in [0, 1)");
+  if (!(p.halo_sigma_px > 0.0) || !std::isfinite(p.halo_sigma_px)) fail("halo_sigma_px must be > 0");
   if (!(p.led_energy_1m_dn >= 0.0) || !std::isfinite(p.led_energy_1m_dn)) fail("led_energy_1m_dn must be >= 0");
   if (!(p.body_level >= 0.0 && p.body_level <= 1.0)) fail("body_level must be in [0, 1]");
 }
@@ -224,6 +233,14 @@ RenderParams default_render_params() {
   // matches their mean lit-pixel count at sigma 0.215 px, their second-moment radius (0.319 px) at
   // 0.22 px and their peak/energy ratio (0.636) at 0.27 px: 0.23 px.
   p.psf_sigma_px = 0.23;
+  // A choice, not a fit: 4 % of the energy in a halo of std 1.2 px (lens scatter and blooming). The
+  // core alone keeps every LED within 1-2 px whatever its brightness, but the real frames show blobs
+  // of 1..6 px (REFERENCE §2), the larger ones the brighter; with this halo a blob widens past one
+  // gray level of the real frames (28 DN) beyond E ~ 6e3 DN px^2 (LEDs nearer than ~1.4 m), and the
+  // detector's window sum keeps growing after the core saturates (the decoder needs that to tell a
+  // full blob from one whose LED switched during the exposure).
+  p.halo_fraction = 0.04;
+  p.halo_sigma_px = 1.2;
   // A choice matched to the detection range: an on-axis LED at 15 m (1 ms, on_fraction 1) has
   // E = 12000 / 225 = 53 DN px^2, peak 50 DN when centred on a pixel (threshold 40), so it is found
   // at 15 m when it falls near a pixel centre (35 % of sub-pixel positions), at 12 m in 85 %, and
@@ -243,7 +260,22 @@ double led_energy_dn(const RenderParams& p, double distance_m, double relative_i
 
 double blob_peak_dn(const RenderParams& p, double energy_dn) {
   const double f = std::erf(1.0 / (2.0 * std::sqrt(2.0) * p.psf_sigma_px));
-  return energy_dn * f * f;
+  const double g = std::erf(1.0 / (2.0 * std::sqrt(2.0) * p.halo_sigma_px));
+  return energy_dn * ((1.0 - p.halo_fraction) * f * f + p.halo_fraction * g * g);
+}
+
+double blob_window_sum_dn(const RenderParams& p, double energy_dn) {
+  // Fractions of a centred Gaussian's energy on the centre pixel's axis interval and beside it.
+  const double s = std::sqrt(2.0) * p.psf_sigma_px;
+  const double centre = std::erf(0.5 / s);                       // [-0.5, 0.5]
+  const double side = 0.5 * (std::erf(1.5 / s) - std::erf(0.5 / s));  // [0.5, 1.5]
+  const double top = std::max(0.0, 255.0 - p.background_dn);
+  const double shares[3] = {centre, side, side};
+  double sum = 0.0;
+  for (double a : shares)
+    for (double b : shares) sum += std::min(top, (1.0 - p.halo_fraction) * energy_dn * a * b);
+  // The halo is faint and wide: nearly all of it lands in the detector's 7 x 7 window, unsaturated.
+  return sum + p.halo_fraction * energy_dn;
 }
 
 Renderer::Renderer(const RenderParams& params, world::Rng& seed_rng) : params_(params) {

@@ -55,6 +55,8 @@ struct RenderParams {
   double read_noise_dn = 0.0;         ///< Std of the read/background noise, DN (>= 0).
   double gain_dn_per_e = 0.23;        ///< Conversion gain (shot noise variance = signal * gain), DN/e- (>= 0).
   double psf_sigma_px = 0.23;         ///< Std of the Gaussian point-spread function, px (> 0).
+  double halo_fraction = 0.04;        ///< Share of a blob's energy in a wide halo (lens scatter), [0, 1).
+  double halo_sigma_px = 1.2;         ///< Std of the halo, px (> psf_sigma_px).
   double led_energy_1m_dn = 12000.0;  ///< Image energy of one LED on axis at 1 m over a 1 ms exposure, DN*px^2 (>= 0).
   double body_level = 0.5;            ///< Own-body pixels: this fraction of the background, [0, 1].
 };
@@ -89,6 +91,10 @@ double led_energy_dn(const RenderParams& p, double distance_m, double relative_i
 /// So this is the best case: with the default sigma (0.23 px) a blob whose blob_peak_dn is just
 /// above the detector's threshold is found only near pixel centres (docs/uvdar.md has the rates).
 double blob_peak_dn(const RenderParams& p, double energy_dn);
+
+/// What the detector's window sum (detector.hpp, Point::sum) of a blob of energy E centred on a
+/// pixel would be: the 3 x 3 pixels' shares of E, each clipped at saturation (255 - background).
+double blob_window_sum_dn(const RenderParams& p, double energy_dn);
 
 class Renderer {
  public:

@@ -1,0 +1,64 @@
+// The per-neighbor Kalman filter: velocity from positions, confirmation, timeout, gating.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uvswarm/uvdar/neighbor_filter.hpp"
+#include "uvswarm/world/random.hpp"
+
+namespace uvswarm::uvdar {
+namespace {
+
+TEST(NeighborFilter, EstimatesTheVelocityOfAConstantVelocityNeighbor) {
+  NeighborFilter f;
+  world::Rng rng(1, 0, 0);
+  const Vec3 v(1.0, -0.5, 0.2);
+  const Mat3 R = Mat3::Identity() * 0.04;  // 0.2 m noise
+  for (int k = 0; k < 100; ++k) {
+    const double t = 0.1 * k;
+    const Vec3 z = Vec3(3, 2, 5) + v * t + 0.2 * Vec3(rng.normal(), rng.normal(), rng.normal());
+    f.update(7, z, R, t);
+  }
+  ASSERT_EQ(f.tracks().size(), 1u);
+  const NeighborTrack& tr = f.tracks()[0];
+  EXPECT_EQ(tr.id, 7);
+  EXPECT_TRUE(f.is_confirmed(tr));
+  // Within three of the filter's own standard deviations, and that is tight enough for eq. (2).
+  const double sigma_v = std::sqrt(tr.P.bottomRightCorner<3, 3>().trace());
+  EXPECT_LT((tr.v_W - v).norm(), 3.0 * sigma_v);
+  EXPECT_LT(sigma_v, 1.0);
+  EXPECT_LT((tr.p_W - (Vec3(3, 2, 5) + v * 9.9)).norm(), 0.2);
+}
+
+TEST(NeighborFilter, ConfirmsAfterThreeFixesAndDropsAfterTheTimeout) {
+  NeighborFilter f;
+  f.update(1, Vec3(1, 0, 0), Mat3::Identity() * 0.01, 0.0);
+  f.update(1, Vec3(1, 0, 0), Mat3::Identity() * 0.01, 0.1);
+  EXPECT_FALSE(f.is_confirmed(f.tracks()[0]));
+  f.update(1, Vec3(1, 0, 0), Mat3::Identity() * 0.01, 0.2);
+  EXPECT_TRUE(f.is_confirmed(f.tracks()[0]));
+  f.prune(1.6);
+  EXPECT_EQ(f.tracks().size(), 1u);
+  f.prune(1.75);
+  EXPECT_TRUE(f.tracks().empty());
+}
+
+TEST(NeighborFilter, AFixFarOutsideTheGateIsRejectedThenRestartsTheTrack) {
+  NeighborFilter f;
+  for (int k = 0; k < 5; ++k) f.update(2, Vec3(5, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+  f.update(2, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.5);  // Rejected.
+  EXPECT_NEAR(f.tracks()[0].p_W.x(), 5.0, 0.1);
+  f.update(2, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.6);
+  f.update(2, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.7);  // Third in a row: restart there.
+  EXPECT_NEAR(f.tracks()[0].p_W.x(), 15.0, 1e-9);
+  EXPECT_EQ(f.tracks()[0].hits, 1);
+}
+
+TEST(NeighborFilter, NonFiniteFixesAreIgnored) {
+  NeighborFilter f;
+  f.update(3, Vec3(std::nan(""), 0, 0), Mat3::Identity(), 0.0);
+  EXPECT_TRUE(f.tracks().empty());
+}
+
+}  // namespace
+}  // namespace uvswarm::uvdar

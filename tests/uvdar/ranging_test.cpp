@@ -1,0 +1,138 @@
+// Ranging: markers of one UAV -> its relative position and covariance.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+
+#include "uvswarm/uvdar/ranging.hpp"
+#include "uvswarm/world/random.hpp"
+
+namespace uvswarm::uvdar {
+namespace {
+
+// The pixels of the marker points of a target at (p_B, psi) that this camera sees.
+std::vector<MarkerPixel> markers_of(const Ranger& r, const Vec3& p_B, double psi, std::vector<int>* which = nullptr) {
+  std::vector<int> vis;
+  r.visible_points(p_B, psi, vis);
+  const auto pts = r.layout().marker_points_B();
+  std::vector<MarkerPixel> out;
+  for (int j : vis) {
+    const double c = std::cos(psi), s = std::sin(psi);
+    const Vec3 m = pts[static_cast<std::size_t>(j)];
+    const Vec3 q = p_B + Vec3(c * m.x() - s * m.y(), s * m.x() + c * m.y(), m.z());
+    const Pixel px = project_C(r.model(), r.mount().R_BC.transpose() * (q - r.mount().t_BC_m));
+    out.push_back({px.col_px, px.row_px});
+  }
+  if (which) *which = vis;
+  return out;
+}
+
+Ranger left_ranger(double sigma_px = 0.3) {
+  RangingParams p;
+  p.pixel_sigma_px = sigma_px;
+  return Ranger(default_camera(), default_camera_mounts()[0], quadrotor_layout(), p);
+}
+
+TEST(Ranging, ThreeMarkersWithoutNoiseGiveThePositionWithinCentimetres) {
+  const Ranger r = left_ranger();
+  // Seen diagonally (relative yaw 45 deg + 90 k): three arm ends.
+  for (double d : {2.0, 5.0, 9.0}) {
+    const Vec3 p(0.0, d, 0.2);
+    const auto m = markers_of(r, p, std::numbers::pi / 4);
+    ASSERT_EQ(m.size(), 3u);
+    RelativeFix f;
+    ASSERT_TRUE(r.estimate(m, f));
+    EXPECT_EQ(f.markers, 3);
+    EXPECT_LT((f.p_B - p).norm(), 0.02 * d) << "distance " << d;
+  }
+}
+
+TEST(Ranging, TwoMarkersGiveTheDistanceWithinTheYawAmbiguity) {
+  // Seen face on (yaw 0): two arm ends 0.346 m apart. Two markers leave the yaw open (they may
+  // also be the outer two of three with the third too faint to see), which leaves the distance
+  // uncertain by ~10 %: the estimate must lie within its covariance, and the covariance say so.
+  const Ranger r = left_ranger();
+  const Vec3 p(0.0, 6.0, 0.0);
+  for (double psi : {0.0, 0.3, -0.3}) {
+    const auto m = markers_of(r, p, std::numbers::pi / 2 + psi);
+    ASSERT_EQ(m.size(), 2u) << psi;
+    RelativeFix f;
+    ASSERT_TRUE(r.estimate(m, f));
+    const double err = f.p_B.norm() - p.norm();
+    const double sigma_range = std::sqrt(p.normalized().dot(f.cov_B * p.normalized()));
+    EXPECT_GT(sigma_range, 0.05 * p.norm()) << "the yaw ambiguity belongs in the covariance";
+    EXPECT_LT(sigma_range, 0.15 * p.norm());
+    EXPECT_LT(std::abs(err), 2.0 * sigma_range) << psi;
+    EXPECT_LT(std::abs(err), 0.15 * p.norm()) << psi;
+  }
+}
+
+TEST(Ranging, CovarianceIsConsistentUnderPixelNoise) {
+  // NEES of 3-marker fixes with the noise the ranger assumes: about 3 on average.
+  const Ranger r = left_ranger(0.5);
+  world::Rng rng(4, 0, 0);
+  double nees = 0.0;
+  int n = 0;
+  for (int k = 0; k < 300; ++k) {
+    const double d = 3.0 + 7.0 * rng.uniform(), az = (rng.uniform() - 0.5) * 1.5;
+    const Vec3 p(d * std::sin(az), d * std::cos(az), (rng.uniform() - 0.5) * 1.0);
+    // Yaw such that the camera looks at the target diagonally (three arm ends) whatever the azimuth.
+    auto m = markers_of(r, p, std::numbers::pi / 4 - az + (rng.uniform() - 0.5) * 0.3);
+    if (m.size() != 3) continue;
+    for (auto& px : m) {
+      px.x_px += 0.5 * rng.normal();
+      px.y_px += 0.5 * rng.normal();
+    }
+    RelativeFix f;
+    if (!r.estimate(m, f)) continue;
+    const Vec3 e = f.p_B - p;
+    nees += e.dot(f.cov_B.ldlt().solve(e));
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  EXPECT_GT(nees / n, 1.0);
+  EXPECT_LT(nees / n, 6.0);
+}
+
+TEST(Ranging, OneMarkerIsABearingWithALongCovarianceAlongTheRay) {
+  const Ranger r = left_ranger();
+  const Vec3 p(1.0, 7.0, 0.5);
+  const Pixel px = project_C(r.model(), r.mount().R_BC.transpose() * (p - r.mount().t_BC_m));
+  RelativeFix f;
+  ASSERT_TRUE(r.estimate({{px.col_px, px.row_px}}, f));
+  EXPECT_EQ(f.markers, 1);
+  const Vec3 ray = (p - r.mount().t_BC_m).normalized();
+  EXPECT_LT(((f.p_B - r.mount().t_BC_m).normalized() - ray).norm(), 1e-3);  // On the ray.
+  const double along = ray.dot(f.cov_B * ray);
+  const Vec3 across = ray.cross(Vec3::UnitZ()).normalized();
+  EXPECT_GT(along, 10.0 * across.dot(f.cov_B * across));
+}
+
+TEST(Ranging, FusionOfTwoCamerasTightensTheCovariance) {
+  RelativeFix a, b;
+  a.p_B = Vec3(1, 0, 0);
+  a.cov_B = Vec3(1.0, 0.01, 0.01).asDiagonal();
+  b.p_B = Vec3(1.2, 0, 0);
+  b.cov_B = Vec3(0.01, 1.0, 0.01).asDiagonal();
+  a.markers = b.markers = 2;
+  const RelativeFix f = fuse({a, b});
+  EXPECT_NEAR(f.p_B.x(), 1.2, 0.01);  // x from b, which knows it well
+  EXPECT_LT(f.cov_B(0, 0), 0.011);
+  EXPECT_LT(f.cov_B(1, 1), 0.011);
+  EXPECT_EQ(f.markers, 4);
+}
+
+TEST(Ranging, FisherInformationShrinksWithDistance) {
+  const Ranger r = left_ranger();
+  std::vector<int> vis;
+  const Vec3 near(0, 3, 0), far(0, 9, 0);
+  r.visible_points(near, std::numbers::pi / 4, vis);
+  const double info_near = r.fisher_information(near, std::numbers::pi / 4, vis)(1, 1);
+  r.visible_points(far, std::numbers::pi / 4, vis);
+  const double info_far = r.fisher_information(far, std::numbers::pi / 4, vis)(1, 1);
+  EXPECT_GT(info_near, 20.0 * info_far);  // Range information falls as 1/d^4.
+}
+
+}  // namespace
+}  // namespace uvswarm::uvdar
