@@ -72,6 +72,38 @@ TEST(Simulator, StepLoopDoesNotAllocateOnceWarm) {
   }
 }
 
+TEST(Simulator, UvdarLevelsAreBitIdenticalForOneAndTwoThreads) {
+  for (const char* model : {"uvdar-points", "uvdar"}) {
+    const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml",
+                                     {std::string("perception.neighbors.model=") + model});
+    Simulator one(s, 1), two(s, 2);
+    for (int k = 0; k < 300; ++k) {
+      one.step();
+      two.step();
+    }
+    for (int i = 0; i < s.swarm.count; ++i) {
+      EXPECT_EQ(one.state().p_W[i], two.state().p_W[i]) << model << " agent " << i;
+      EXPECT_EQ(one.state().v_W[i], two.state().v_W[i]) << model << " agent " << i;
+    }
+    // And the UAVs did see each other through the UV pipeline.
+    int tracks = 0;
+    for (int i = 0; i < s.swarm.count; ++i) tracks += static_cast<int>(one.onboard(i).uvdar_filter().tracks().size());
+    EXPECT_GE(tracks, s.swarm.count) << model;
+  }
+}
+
+TEST(Simulator, UvdarStepLoopDoesNotAllocateOnceWarm) {
+  for (const char* model : {"uvdar-points", "uvdar"}) {
+    const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml",
+                                     {std::string("perception.neighbors.model=") + model});
+    Simulator sim(s, 2);
+    for (int k = 0; k < 500; ++k) sim.step();
+    const long before = g_allocations.load();
+    for (int k = 0; k < 300; ++k) sim.step();
+    EXPECT_EQ(g_allocations.load() - before, 0) << model;
+  }
+}
+
 TEST(Simulator, CountsAHeadOnCollisionOnce) {
   // Two UAVs driven at each other by their goals with no separation at all.
   const Scenario s = load_scenario(write_scenario("headon", R"(

@@ -130,6 +130,31 @@ TEST(Decoder, DimHitsReadAsZero) {
   EXPECT_EQ(dec.tracks()[0].id, 0);
 }
 
+TEST(Decoder, LostFramesKeepTheHistoryAlignedWithTime) {
+  // 20 % of the frames never arrive; the decoder is told so (push_lost_frame) and still decodes
+  // every marker; pretending the frames did not exist (skipping them) shifts the histories.
+  const Codebook book = binary_codebook();
+  world::Rng rng(8, 0, 0);
+  BlinkDecoder told(book), skipped(book);
+  std::vector<Point> pts;
+  for (int f = 0; f < 120; ++f) {
+    pts.clear();
+    for (int k = 0; k < 4; ++k)
+      if (book.bit(k, f + 3 * k)) pts.push_back({100.0 + 80.0 * k + 2.0 * f, 200.0, 200});
+    if (rng.uniform() < 0.2) {
+      told.push_lost_frame();
+      continue;
+    }
+    told.push(pts);
+    skipped.push(pts);
+  }
+  int right_told = 0, right_skipped = 0;
+  for (const auto& t : told.tracks()) right_told += t.id >= 0 && t.id == static_cast<int>(std::lround((t.x_px - 100.0 - 2.0 * 119) / 80.0));
+  for (const auto& t : skipped.tracks()) right_skipped += t.id >= 0;
+  EXPECT_EQ(right_told, 4);
+  EXPECT_LT(right_skipped, 4);
+}
+
 TEST(Decoder, ClassifyExactAndCorruptedWindows) {
   const Codebook book = binary_codebook();
   const BlinkDecoder dec(book);

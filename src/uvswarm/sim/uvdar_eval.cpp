@@ -3,8 +3,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -97,7 +95,7 @@ struct CrlbSample {
 
 nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
   const int n_targets = opt.targets;
-  Stats bins[4];      // overall, 2-5, 5-10, 10-15
+  Stats bins[5];      // overall, 2-5, 5-10, 10-15, and 2-10 (the acceptance range)
   Stats tracked[4];
   Stats by_speed[4];
   Stats by_markers[4];  // fixes from 1, 2, 3, >= 4 markers
@@ -285,7 +283,9 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
           const Vec3 truth = tg.p0 + tg.v * fx.t_s;
           const geometry::Spherical st = geometry::to_spherical(truth), se = geometry::to_spherical(fx.fix.p_B);
           const int bi = bin_of(st.range_m);
-          for (int b : {0, bi}) {
+          const bool in_2_10 = st.range_m >= 2.0 && st.range_m < 10.0;
+          for (int b : {0, bi, 4}) {
+            if (b == 4 && !in_2_10) continue;
             if (fx.fix.markers >= 2) {
               bins[b].d.push_back(se.range_m - st.range_m);
               bins[b].pos.push_back((fx.fix.p_B - truth).norm());
@@ -296,17 +296,6 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
             bins[b].el.push_back(se.elevation_rad - st.elevation_rad);
           }
           if (fx.fix.markers == 1) ++single_marker_fixes;
-          if (std::getenv("UVDAR_EVAL_DEBUG") && fx.fix.markers == 1 && st.range_m < 10) {
-            std::fprintf(stderr, "1-marker fix id %d d %.1f: detected per cam %zu %zu; tracks:", fx.id, st.range_m,
-                         detected[0][static_cast<std::size_t>(j)].size(), detected[1][static_cast<std::size_t>(j)].size());
-            for (int c = 0; c < 2; ++c)
-              for (const auto& tr : pipe.decoder(c).tracks())
-                for (std::size_t b = 0; b < uv.last_blobs(0, c).size(); ++b)
-                  if (uv.last_blob_sources(0, c)[b].first == j &&
-                      std::hypot(tr.x_px - uv.last_blobs(0, c)[b].x_px, tr.y_px - uv.last_blobs(0, c)[b].y_px) < 4)
-                    std::fprintf(stderr, " [c%d id %d fr %d miss %d]", c, tr.id, tr.frames, tr.misses);
-            std::fprintf(stderr, "\n");
-          }
           {
             Stats& bm = by_markers[std::min(fx.fix.markers, 4) - 1];
             bm.d.push_back(se.range_m - st.range_m);
@@ -386,6 +375,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
   nlohmann::json out;
   out["overall"] = bins[0].json();
   out["bins"] = {{"2-5", bins[1].json()}, {"5-10", bins[2].json()}, {"10-15", bins[3].json()}};
+  out["ranging_2_10"] = bins[4].json();  // The acceptance range of the UVDAR issue (fixes only).
   nlohmann::json by = nlohmann::json::object(), measured = nlohmann::json::object();
   for (int si = 0; si < 4; ++si) {
     by[kSpeedKeys[si]] = Stats::number(Stats::ratio(by_speed[si].decoded_right, by_speed[si].decoded));

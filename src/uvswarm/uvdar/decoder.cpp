@@ -72,6 +72,22 @@ void BlinkDecoder::classify_track(MarkerTrack& t) const {
   t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence, t.known);
 }
 
+void BlinkDecoder::push_lost_frame() {
+  for (auto& t : tracks_) {
+    t.x_px += t.vx_px;
+    t.y_px += t.vy_px;
+    t.bits <<= 1;
+    t.known <<= 1;  // Unknown: the frame never arrived.
+    ++t.frames;
+    ++t.misses;
+    t.seen = false;
+  }
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const MarkerTrack& t) { return t.misses > params_.max_misses; }),
+                tracks_.end());
+  for (auto& t : tracks_) classify_track(t);
+}
+
 void BlinkDecoder::push(const std::vector<Point>& points) {
   const int np = std::min(static_cast<int>(points.size()), params_.max_tracks);
   // 1. Predict every track to this frame.

@@ -83,6 +83,10 @@ class BlinkDecoder {
   /// Processes one camera frame's detected points (in any order).
   void push(const std::vector<Point>& points);
 
+  /// A frame that was taken but lost (a gap in the camera's timestamps): every track advances its
+  /// prediction and records an unknown bit, so that the blink histories stay aligned with time.
+  void push_lost_frame();
+
   /// Current tracks (those alive after the latest push).
   const std::vector<MarkerTrack>& tracks() const { return tracks_; }
 

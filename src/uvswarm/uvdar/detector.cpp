@@ -131,6 +131,14 @@ Detector::Detector(DetectorParams params) : params_(params) {
 }
 
 std::vector<Point> Detector::detect(const ImageView& img, const ImageView* mask) {
+  std::vector<Point> out;
+  out.reserve(static_cast<std::size_t>(params_.max_points > 0 ? params_.max_points + 1 : 128));
+  detect_into(img, mask, out);
+  return out;
+}
+
+void Detector::detect_into(const ImageView& img, const ImageView* mask, std::vector<Point>& out) {
+  out.clear();
   check_view(img, "image");
   if (mask != nullptr) {
     check_view(*mask, "mask");
@@ -144,8 +152,6 @@ std::vector<Point> Detector::detect(const ImageView& img, const ImageView* mask)
   const RingOffsets ring4 = offsets_of(kRing4, img.stride_bytes);
   const double merge2 = params_.merge_radius_px * params_.merge_radius_px;
 
-  std::vector<Point> out;
-  out.reserve(static_cast<std::size_t>(params_.max_points > 0 ? params_.max_points + 1 : 128));
   sun_.clear();
 
   const int w = img.width_px, h = img.height_px;
@@ -229,7 +235,6 @@ std::vector<Point> Detector::detect(const ImageView& img, const ImageView* mask)
     out.resize(kept);
   }
   if (params_.max_points > 0 && static_cast<int>(out.size()) > params_.max_points) out.clear();
-  return out;
 }
 
 std::vector<Point> detect_points(const ImageView& image, const DetectorParams& params, const ImageView* mask) {

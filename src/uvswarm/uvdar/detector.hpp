@@ -80,6 +80,9 @@ class Detector {
   /// no data, a stride < width or a mask of another size.
   std::vector<Point> detect(const ImageView& image, const ImageView* mask = nullptr);
 
+  /// The same, into `out` (cleared first; no allocation once its capacity suffices).
+  void detect_into(const ImageView& image, const ImageView* mask, std::vector<Point>& out);
+
  private:
   DetectorParams params_;
   std::vector<Point> sun_;  ///< Sun/reflection pixels of the current frame (only x_px, y_px used).

@@ -34,7 +34,7 @@ void Pipeline::push_image(int camera, double t_s, const ImageView& image) {
   const auto t0 = timing_ ? Clock::now() : Clock::time_point{};
   const ImageView mask{c.mask.data(), config_.camera.width_px, config_.camera.height_px, config_.camera.width_px};
   const bool mask_fits = image.width_px == mask.width_px && image.height_px == mask.height_px;
-  c.points = c.detector.detect(image, mask_fits ? &mask : nullptr);
+  c.detector.detect_into(image, mask_fits ? &mask : nullptr, c.points);
   if (timing_) timings_.detection_us += us_since(t0);
   push_points(camera, t_s, c.points);
 }
@@ -42,6 +42,12 @@ void Pipeline::push_image(int camera, double t_s, const ImageView& image) {
 void Pipeline::push_points(int camera, double t_s, const std::vector<Point>& points) {
   Camera& c = cams_.at(static_cast<std::size_t>(camera));
   const auto t0 = timing_ ? Clock::now() : Clock::time_point{};
+  // Frames lost on the way (a gap in the timestamps) keep their place in the blink histories.
+  if (c.t_s >= 0.0) {
+    const double period = 1.0 / config_.codebook.bit_rate_hz;
+    const long lost = std::lround((t_s - c.t_s) / period) - 1;
+    for (long k = 0; k < std::min(lost, 64L); ++k) c.decoder.push_lost_frame();
+  }
   c.decoder.push(points);
   c.t_s = t_s;
   if (timing_) {

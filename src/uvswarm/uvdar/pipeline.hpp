@@ -64,6 +64,7 @@ class Pipeline {
   /// One camera frame as an image: detection with the camera's own-body mask, then decoding.
   void push_image(int camera, double t_s, const ImageView& image);
   /// One camera frame as detected points (the uvdar-points level, or points from elsewhere).
+  /// Frames must come at the codebook's bit rate; a gap in t_s counts as lost frames.
   void push_points(int camera, double t_s, const std::vector<Point>& points);
 
   /// Ranging and fusion of the current decoded markers; the result stays valid until the next call.

@@ -162,7 +162,7 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
   std::array<Hypothesis, 72> hyps;
   const int nh = std::min(params_.yaw_hypotheses, 72);
   int valid = 0;
-  std::vector<int> visible;  // Small; the caller's hot loop calls estimate at the output rate only.
+  std::vector<int>& visible = visible_;
   visible.reserve(points_B_.size());
   constexpr double kProbeRange_m = 10.0;
   for (int hi = 0; hi < nh; ++hi) {
@@ -175,7 +175,8 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
     if (static_cast<int>(visible.size()) > n) {
       prior = params_.count_mismatch_weight;
       // Keep the n points whose best LED faces the camera most.
-      std::vector<std::pair<double, int>> faced;
+      std::vector<std::pair<double, int>>& faced = faced_;
+      faced.clear();
       for (int j : visible) {
         const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(j)]);
         const Vec3 to_cam = (mount_.t_BC_m - q).normalized();

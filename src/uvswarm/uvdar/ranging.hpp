@@ -26,6 +26,7 @@
 // `single_marker_range_sigma_m` along the ray and the angular noise across it.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "uvswarm/uvdar/camera_model.hpp"
@@ -91,6 +92,10 @@ class Ranger {
   RangingParams params_;
   std::vector<Vec3> points_B_;             // Marker points of the layout.
   std::vector<std::vector<int>> leds_at_;  // LEDs of each marker point.
+  // Scratch of estimate(), kept so that a warm ranger does not allocate (one ranger per camera and
+  // agent: not shared between threads).
+  mutable std::vector<int> visible_;
+  mutable std::vector<std::pair<double, int>> faced_;
 };
 
 /// Information-weighted fusion of independent fixes of one neighbor (e.g. from two cameras).

@@ -1,0 +1,173 @@
+// The simulated UV cameras (uvdar-points and uvdar levels): what is visible, occlusion, the sun,
+// dropped frames, determinism, and the onboard pipeline on the rendered frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "uvswarm/sim/uv_sensor.hpp"
+#include "uvswarm/sim/uvdar_eval.hpp"
+#include "uvswarm/uvdar/neighbor_filter.hpp"
+#include "uvswarm/uvdar/pipeline.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+// Two UAVs: the observer at (0, 0, 5) with yaw 0, a target `offset` away (yaw `target_yaw`).
+struct Pair {
+  Scenario sc;
+  std::vector<Vec3> p, v;
+  std::vector<double> yaw;
+  UniformGrid grid;
+
+  Pair(NeighborModel model, const Vec3& offset, double target_yaw = 0.7) {
+    sc.seed = 3;
+    sc.swarm.count = 2;
+    sc.neighbors.model = model;
+    p = {Vec3(0, 0, 5), Vec3(0, 0, 5) + offset};
+    v = {Vec3::Zero(), Vec3::Zero()};
+    yaw = {0.0, target_yaw};
+  }
+  UvTruth truth(double t) {
+    grid.build(p, sc.neighbors.uvdar.max_range_m);
+    return {t, &p, &v, &yaw};
+  }
+};
+
+int target_blobs(const UvSensorSim& uv, int cam) {
+  int n = 0;
+  for (const auto& s : uv.last_blob_sources(0, cam)) n += s.first == 1;
+  return n;
+}
+
+// Runs frames until the target's LEDs are on in one (1/60 s steps); returns the frame's time.
+double frame_with_target_on(Pair& pr, UvSensorSim& uv, const ObstacleIndex&, agent::SensorFrame& frame, int cam) {
+  for (int k = 1; k < 200; ++k) {
+    const double t = k / 60.0;
+    uv.sense(0, pr.truth(t), pr.grid, frame);
+    if (frame.uv[static_cast<std::size_t>(cam)].fresh && target_blobs(uv, cam) > 0) return t;
+  }
+  return -1.0;
+}
+
+TEST(UvSensor, ATargetBesideTheObserverShowsItsMarkersAsPoints) {
+  Pair pr(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0));  // 5 m to the left
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  agent::SensorFrame frame;
+  ASSERT_GE(frame_with_target_on(pr, uv, idx, frame, 0), 0.0);
+  const int n = target_blobs(uv, 0);
+  EXPECT_GE(n, 2);
+  EXPECT_LE(n, 3);
+  // Each marker's point is within a few pixel-noise sigmas of its blob.
+  const auto& pts = frame.uv[0].points;
+  for (std::size_t b = 0; b < uv.last_blobs(0, 0).size(); ++b) {
+    if (uv.last_blob_sources(0, 0)[b].first != 1) continue;
+    double best = 1e9;
+    for (const auto& q : pts) best = std::min(best, std::hypot(q.x_px - uv.last_blobs(0, 0)[b].x_px, q.y_px - uv.last_blobs(0, 0)[b].y_px));
+    EXPECT_LT(best, 2.0);
+  }
+}
+
+TEST(UvSensor, ATrunkInTheLineOfSightHidesTheTarget) {
+  Pair pr(NeighborModel::kUvdarPoints, Vec3(0.0, 6.0, 0.0));
+  pr.sc.world.cylinders.push_back({geometry::Vec2(0.0, 3.0), 0.6, 20.0});
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  agent::SensorFrame frame;
+  for (int k = 1; k < 60; ++k) {
+    uv.sense(0, pr.truth(k / 60.0), pr.grid, frame);
+    EXPECT_EQ(target_blobs(uv, 0), 0) << "frame " << k;
+  }
+}
+
+TEST(UvSensor, TheSunIsADiskAndSuppressesMarkersNearIt) {
+  Pair pr(NeighborModel::kUvdarPoints, Vec3(0.3, 8.0, 0.0));
+  auto& u = pr.sc.neighbors.uvdar;
+  u.sun = true;
+  u.sun_azimuth_rad = std::atan2(8.0, 0.3);  // Right behind the target, seen from the observer.
+  u.sun_elevation_rad = 0.0;
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  agent::SensorFrame frame;
+  ASSERT_GE(frame_with_target_on(pr, uv, idx, frame, 0), 0.0);
+  ASSERT_FALSE(uv.last_disks(0, 0).empty());
+  EXPECT_TRUE(frame.uv[0].points.empty()) << "markers within the detector's sun radius are dropped";
+}
+
+TEST(UvSensor, DroppedFramesAreNotDelivered) {
+  Pair pr(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0));
+  pr.sc.neighbors.uvdar.frame_drop = 0.3;
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  agent::SensorFrame frame;
+  int fresh = 0;
+  for (int k = 1; k <= 1200; ++k) {  // 100 Hz ticks for 12 s: 720 camera frames per camera
+    frame.clear_outputs();
+    uv.sense(0, pr.truth(k / 100.0), pr.grid, frame);
+    for (const auto& f : frame.uv) fresh += f.fresh;
+  }
+  const double expected = 720.0 * uv.cameras() * 0.7;
+  EXPECT_NEAR(fresh, expected, 0.06 * expected);
+}
+
+TEST(UvSensor, RenderedFramesAreDeterministic) {
+  std::vector<std::uint8_t> first;
+  for (int run = 0; run < 2; ++run) {
+    Pair pr(NeighborModel::kUvdar, Vec3(1.0, 4.0, 0.5));
+    const ObstacleIndex idx(pr.sc.world, 21.0);
+    UvSensorSim uv(pr.sc, idx);
+    agent::SensorFrame frame;
+    ASSERT_GE(frame_with_target_on(pr, uv, idx, frame, 0), 0.0);
+    const auto& img = frame.uv[0].image;
+    ASSERT_NE(img.data, nullptr);
+    std::vector<std::uint8_t> bytes(img.data, img.data + static_cast<std::size_t>(img.stride_bytes) * img.height_px);
+    if (run == 0) first = bytes;
+    else EXPECT_EQ(bytes, first);
+  }
+}
+
+TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
+  const Vec3 offset(1.5, 6.0, 0.4);
+  Pair pr(NeighborModel::kUvdar, offset);
+  pr.sc.neighbors.uvdar.cameras = "paper";
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  uvdar::PipelineConfig pc;
+  pc.codebook = uv.codebook();
+  pc.mounts = uv.mounts();
+  uvdar::Pipeline pipe(pc);
+  agent::SensorFrame frame;
+  int fixes = 0;
+  for (int k = 1; k <= 90; ++k) {
+    uv.sense(0, pr.truth(k / 60.0), pr.grid, frame);
+    for (int c = 0; c < uv.cameras(); ++c)
+      if (frame.uv[static_cast<std::size_t>(c)].fresh) pipe.push_image(c, frame.uv[static_cast<std::size_t>(c)].t_s, frame.uv[static_cast<std::size_t>(c)].image);
+    if (k < 40 || k % 6 != 0) continue;
+    for (const auto& f : pipe.measure()) {
+      ASSERT_EQ(f.id, uv.id_of(1));
+      EXPECT_LT((f.fix.p_B - offset).norm(), 0.4);
+      ++fixes;
+    }
+  }
+  EXPECT_GE(fixes, 6);
+}
+
+TEST(UvdarEval, ShortRunHasEveryFieldAndDecodesIds) {
+  UvdarEvalOptions opt;
+  opt.episodes_per_speed = 1;
+  const nlohmann::json j = run_uvdar_eval(opt);
+  for (const char* key : {"overall", "bins", "id_accuracy_by_speed", "crlb_ratio_distance", "us_per_frame"})
+    ASSERT_TRUE(j.contains(key)) << key;
+  for (const char* b : {"2-5", "5-10", "10-15"}) ASSERT_TRUE(j["bins"].contains(b)) << b;
+  for (const char* k : {"rmse_distance_m", "rmse_azimuth_rad", "rmse_elevation_rad", "rmse_position_m",
+                        "median_position_error_m", "detection_recall", "detection_precision", "id_accuracy",
+                        "id_decode_rate"})
+    ASSERT_TRUE(j["overall"].contains(k)) << k;
+  for (const char* s : {"0.3", "1.5", "3", "6"}) EXPECT_GE(j["id_accuracy_by_speed"][s].get<double>(), 0.98) << s;
+  for (const char* k : {"detection", "decoding", "ranging_tracking", "plain_read"})
+    EXPECT_GT(j["us_per_frame"][k].get<double>(), 0.0) << k;
+  EXPECT_GE(j["target_frames"].get<long>(), 1000);
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
