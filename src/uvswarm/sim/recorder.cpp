@@ -98,6 +98,10 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                 {"repulsion_profile", swarm::to_string(m.repulsion_profile)},
                 {"obstacle_aggregation", swarm::to_string(m.obstacle_aggregation)}};
   j["numerical_warnings"] = r.numerical_warnings;
+  if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints)
+    j["uvdar"] = {{"cameras", s.neighbors.uvdar.cameras}, {"blink", uvdar::to_string(s.neighbors.uvdar.blink)},
+                  {"frames", r.uv_frames}, {"frames_lost", r.uv_frames_lost}, {"frames_with_sun", r.uv_frames_with_sun},
+                  {"altitude_band_m", s.swarm.agent.altitude_band_m}};
   return j;
 }
 

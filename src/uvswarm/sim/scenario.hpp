@@ -36,7 +36,7 @@ struct UvdarSettings {
   std::string cameras = "three";         ///< Camera rig: "three" (left, right, back) or "paper" (left, right).
   double fps = 60.0;                     ///< Camera frame rate = LED bit rate, Hz (> 0, < base rate).
   double exposure_s = 0.001;             ///< Exposure time, s (> 0, < 1/fps).
-  double pixel_sigma_px = 0.3;           ///< uvdar-points: std of a marker centroid, px (>= 0).
+  double pixel_sigma_px = 0.12;          ///< uvdar-points: std of a marker centroid, px (>= 0): the detector's on rendered frames (uvdar-eval's pixel_sigma_px).
   double frame_drop = 0.0;               ///< Probability a camera frame is lost, [0, 1).
   double max_range_m = 20.0;             ///< UAVs further than this are not drawn at all, m (> 0).
   bool sun = false;                      ///< A sun in the sky (set by sun_azimuth/sun_elevation).

@@ -257,6 +257,12 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.settled_spacing_m = settled_samples ? settled_sum / settled_samples : 0.0;
   summary_.goal_reached_fraction = goal_reached_fraction();
   for (int c : nonfinite_) summary_.numerical_warnings += c;
+  if (uv_) {
+    const auto c = uv_->counts();
+    summary_.uv_frames = c.frames;
+    summary_.uv_frames_lost = c.lost;
+    summary_.uv_frames_with_sun = c.with_sun;
+  }
   return summary_;
 }
 

@@ -53,6 +53,9 @@ struct RunSummary {
   double settled_spacing_m = 0.0;    ///< Measured spacing: mean nearest-neighbor distance over the last 20 % of the run, m.
   double sim_time_s = 0.0;
   int numerical_warnings = 0;        ///< Non-finite commands replaced by hover (agent-ticks).
+  long uv_frames = 0;                ///< UV camera frames taken (uvdar levels; all agents and cameras).
+  long uv_frames_lost = 0;           ///< Of which lost (perception.neighbors.uvdar.frame_drop).
+  long uv_frames_with_sun = 0;       ///< Of which had the sun's disk in view.
 };
 
 /// Receives outputs as the run goes (the recorder writes files; tests keep rows).

@@ -111,7 +111,7 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
   agents_.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     world::Rng clock(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarClock);
-    AgentState a{0.0, 0.0, 0, world::Rng(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarImage), {}, {}, {}, {}, {}};
+    AgentState a{0.0, 0.0, 0, world::Rng(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarImage), {}, {}, {}, {}, {}, {}};
     a.led_phase_s = clock.uniform() / cfg_.fps;
     a.trigger_phase_s = clock.uniform() / cfg_.fps;
     a.blobs.resize(mounts_.size());
@@ -275,6 +275,13 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
                                 std::min(255.0, d.level_dn) * 4.0});
     }
     out.fresh = !dropped;
+    ++a.counts.frames;
+    a.counts.lost += dropped;
+    for (const auto& d : a.disks[cs])
+      if (d.radius_px > 3.0) {
+        ++a.counts.with_sun;
+        break;
+      }
   }
 }
 

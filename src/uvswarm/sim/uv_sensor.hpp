@@ -72,6 +72,17 @@ class UvSensorSim {
   const std::vector<uvdar::Disk>& last_disks(int observer, int camera) const {
     return agents_[static_cast<std::size_t>(observer)].disks[static_cast<std::size_t>(camera)];
   }
+  /// Camera frames taken, lost (frame_drop) and with the sun in view, summed over agents and cameras.
+  struct Counts { long frames = 0, lost = 0, with_sun = 0; };
+  Counts counts() const {
+    Counts c;
+    for (const auto& a : agents_) {
+      c.frames += a.counts.frames;
+      c.lost += a.counts.lost;
+      c.with_sun += a.counts.with_sun;
+    }
+    return c;
+  }
   /// The own-body mask of camera c (255 = free).
   const std::vector<std::uint8_t>& mask(int camera) const { return masks_[static_cast<std::size_t>(camera)]; }
 
@@ -86,6 +97,7 @@ class UvSensorSim {
     std::vector<std::vector<std::pair<int, int>>> sources;  // Per camera: (UAV, marker) of each blob.
     std::vector<std::vector<std::uint8_t>> images;      // Per camera (uvdar level).
     std::vector<int> near;                              // Scratch: UAVs near the observer.
+    Counts counts;
   };
 
   void blobs_for_camera(int observer, int camera, double t_frame, const UvTruth& truth, AgentState& a);

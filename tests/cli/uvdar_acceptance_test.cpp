@@ -1,0 +1,100 @@
+// The UVDAR issue's acceptance, run through the CLI as a user would:
+// - `uvswarm uvdar-eval`: id_accuracy >= 0.99 at every listed image speed; 2-10 m: distance RMSE
+//   <= 0.6 m and azimuth RMSE <= 0.05 rad; crlb_ratio_distance <= 1.5. (The speed goals of the same
+//   run are not asserted here: speed is checked by benchmarks, never by timed tests.)
+// - open_4 with `uvdar` neighbors, seeds 1-10: no collision, every goal reached, min distance >= 1.5;
+//   and with 20 % of the camera frames lost (seeds 1-3) or the sun low in the sky (seeds 1-2).
+// UVSWARM_QUICK=1 (the sanitizer build) runs fewer seeds and a shorter benchmark.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSourceDir = UVSWARM_SOURCE_DIR;
+
+bool quick() {
+  const char* q = std::getenv("UVSWARM_QUICK");
+  return q != nullptr && std::string(q) == "1";
+}
+
+nlohmann::json summary_of_run(const std::string& args, const std::string& tag) {
+  const fs::path out = fs::path(::testing::TempDir()) / ("uvdar-acceptance-" + tag);
+  const std::string cmd = std::string(UVSWARM_CLI) + " run " + kSourceDir + "/scenarios/open_4.yaml " + args +
+                          " --quiet --threads 2 --out " + out.string();
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream f(out / "summary.json");
+  nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  fs::remove_all(out);
+  return j;
+}
+
+void expect_safe(const nlohmann::json& s, const std::string& what) {
+  ASSERT_TRUE(s.is_object()) << what;
+  EXPECT_EQ(s["collisions"]["uav_uav"].get<int>(), 0) << what;
+  EXPECT_EQ(s["collisions"]["uav_obstacle"].get<int>(), 0) << what;
+  EXPECT_EQ(s["goal_reached_fraction"].get<double>(), 1.0) << what;
+  EXPECT_GE(s["min_uav_distance_m"].get<double>(), 1.5) << what;
+}
+
+TEST(UvdarAcceptance, Open4WithUvdarNeighbors) {
+  const int seeds = quick() ? 2 : 10;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto s = summary_of_run("--seed " + std::to_string(seed) + " --set perception.neighbors.model=uvdar", "open");
+    expect_safe(s, "seed " + std::to_string(seed));
+    EXPECT_EQ(s["perception"]["neighbors"].get<std::string>(), "uvdar");
+  }
+}
+
+TEST(UvdarAcceptance, Open4SurvivesLostFrames) {
+  const int seeds = quick() ? 1 : 3;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto s = summary_of_run("--seed " + std::to_string(seed) +
+                                      " --set perception.neighbors.model=uvdar --set perception.neighbors.uvdar.frame_drop=0.2",
+                                  "drop");
+    expect_safe(s, "seed " + std::to_string(seed));
+    const double lost = s["uvdar"]["frames_lost"].get<double>() / s["uvdar"]["frames"].get<double>();
+    EXPECT_NEAR(lost, 0.2, 0.01);
+  }
+}
+
+TEST(UvdarAcceptance, Open4SurvivesTheSunInView) {
+  const int seeds = quick() ? 1 : 2;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const auto s = summary_of_run("--seed " + std::to_string(seed) +
+                                      " --set perception.neighbors.model=uvdar --set perception.neighbors.uvdar.sun_azimuth=1.5"
+                                      " --set perception.neighbors.uvdar.sun_elevation=0.15"
+                                      " --set perception.neighbors.uvdar.reflections=3",
+                                  "sun");
+    expect_safe(s, "seed " + std::to_string(seed));
+    EXPECT_GT(s["uvdar"]["frames_with_sun"].get<double>(), 0.2 * s["uvdar"]["frames"].get<double>())
+        << "the sun must actually be in view for a good part of the run";
+  }
+}
+
+TEST(UvdarAcceptance, EvalMeetsTheAccuracyGoals) {
+  const fs::path out = fs::path(::testing::TempDir()) / "uvdar-acceptance-eval";
+  const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --out " + out.string() +
+                          (quick() ? " --episodes 2" : "");
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream f(out / "uvdar_eval.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  fs::remove_all(out);
+  for (const char* s : {"0.3", "1.5", "3", "6"}) EXPECT_GE(j["id_accuracy_by_speed"][s].get<double>(), 0.99) << s << " px/frame";
+  EXPECT_LE(j["ranging_2_10"]["rmse_distance_m"].get<double>(), 0.6);
+  EXPECT_LE(j["ranging_2_10"]["rmse_azimuth_rad"].get<double>(), 0.05);
+  EXPECT_LE(j["crlb_ratio_distance"].get<double>(), 1.5);
+  EXPECT_GE(j["target_frames"].get<long>(), quick() ? 2000 : 10000);
+}
+
+}  // namespace
