@@ -22,6 +22,7 @@ int longest_cyclic_run(const std::vector<std::uint8_t>& c) {
 TEST(BinaryCodebook, AtLeastTwelveCodesWithTheDocumentedProperties) {
   const Codebook book = binary_codebook();
   ASSERT_GE(book.size(), 12);
+  EXPECT_EQ(book.size(), 14);  // What the greedy search keeps (docs/uvdar.md, docs/scenarios.md).
   EXPECT_EQ(book.mode, BlinkMode::kBinary);
   for (int a = 0; a < book.size(); ++a) {
     const auto& c = book.codes[static_cast<std::size_t>(a)];

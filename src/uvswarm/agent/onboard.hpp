@@ -2,7 +2,7 @@
 // perception -> virtual particles, the swarming model, goal navigation -> flight command.
 //
 // The boundary of the no-communication invariant (DESIGN §2): `step` takes this agent's own
-// SensorFrame and returns its own Command. This target links geometry and swarm only; it cannot
+// SensorFrame and returns its own Command. This target links geometry, swarm and uvdar only; it cannot
 // see the simulator, the world's truth or another agent (tests/agent/onboard_test.cpp checks it).
 #pragma once
 

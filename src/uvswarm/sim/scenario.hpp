@@ -32,7 +32,7 @@ std::string to_string(FlightModel m);
 struct UvdarSettings {
   std::string layout = "quadrotor";      ///< LED layout: "quadrotor", "hexarotor550" or a layout file.
   uvdar::LedLayout led_layout = uvdar::quadrotor_layout();  ///< The layout, loaded from `layout`.
-  uvdar::BlinkMode blink = uvdar::BlinkMode::kBinary;  ///< Code family (binary: 15 IDs; frequency: 7).
+  uvdar::BlinkMode blink = uvdar::BlinkMode::kBinary;  ///< Code family (binary: 14 IDs; frequency: 7).
   std::string cameras = "three";         ///< Camera rig: "three" (left, right, back) or "paper" (left, right).
   double fps = 60.0;                     ///< Camera frame rate = LED bit rate, Hz (> 0, < base rate).
   double exposure_s = 0.001;             ///< Exposure time, s (> 0, < 1/fps).

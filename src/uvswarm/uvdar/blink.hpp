@@ -7,7 +7,7 @@
 //    at 60 bit/s the periods 2, 3, 4, 5, 6, 8, 10 give 30, 20, 15, 12, 10, 7.5, 6 Hz (7 IDs).
 //    Over a 24-frame window any two differ, at the best alignment, in >= 6 of 24 frames
 //    (tests/uvdar/blink_test.cpp computes it).
-//  * binary mode: 15 sequences of period 15 with
+//  * binary mode: 14 sequences of period 15 with
 //      - cyclic Hamming distance >= 4 between any two codes at *every* relative shift (a decoder that
 //        sees an unknown phase still tells them apart with one wrong bit),
 //      - every non-trivial cyclic shift of a code differs from the code in >= 4 bits (good cyclic
@@ -52,7 +52,7 @@ struct Codebook {
 /// The frequency family: one square wave per period in `periods_bits` (default 2,3,4,5,6,8,10).
 Codebook frequency_codebook(double bit_rate_hz = 60.0, const std::vector<int>& periods_bits = {2, 3, 4, 5, 6, 8, 10});
 
-/// The binary family described above (15 codes of period 15).
+/// The binary family described above (14 codes of period 15).
 Codebook binary_codebook(double bit_rate_hz = 60.0);
 
 /// Smallest Hamming distance between code a and code b over all relative cyclic shifts, compared

@@ -122,8 +122,8 @@ bool ray_hits_airframe(const Vec3& t_BC_m, const Vec3& d_B, const AirframeShape&
     return enter < leave;
   }
 
-  // A lens inside the disk's envelope (the default mounts: 5 cm above the centre plane, inside the
-  // 6 cm half height). Where the ray leaves the envelope decides:
+  // A lens inside the body's envelope (a custom mount; the default ones sit on the rim, outside).
+  // Where the ray leaves the envelope decides:
   //  - through the near face (the one on the lens' side of the centre plane): free, the lens looks
   //    out over the airframe;
   //  - through the far face: it crossed the whole airframe (body, arm roots, landing gear): hit;

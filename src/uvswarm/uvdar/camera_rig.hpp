@@ -57,10 +57,10 @@ struct AirframeShape {
 /// d_B = R_BC * ray_C(model, row, col).
 std::vector<std::uint8_t> own_body_mask(const OcamModel& model, const CameraMount& mount, const AirframeShape& frame);
 
-/// True when a ray from the lens at t_BC_m along the unit direction d_B hits the airframe disk.
-/// A lens outside the disk: hit when the ray runs through the disk's volume farther than 1 mm from
-/// the lens. A lens inside the disk's envelope (the default mounts: z = 0.05 m inside the 0.06 m
-/// half height) looks out over the airframe from its near face (the face on the lens' side of the
+/// True when a ray from the lens at t_BC_m along the unit direction d_B hits the airframe: a
+/// propeller disk (at any distance > 1 mm), or the body cylinder. A lens outside the body (the
+/// default mounts, on its rim): hit when the ray runs through the body's volume farther than 1 mm
+/// from the lens. A lens inside the body's envelope (a custom mount) looks out over the airframe from its near face (the face on the lens' side of the
 /// centre plane); the ray is decided by where it leaves the envelope: through the near face, free
 /// (upward rays of the default mounts); through the far face, hit (it crossed the airframe's whole
 /// thickness: steep downward rays); through the rim, free when it heads outward

@@ -12,7 +12,7 @@
 // Estimation. The relative yaw is a nuisance the images pin down poorly (with 2 markers it trades
 // off against distance). So psi is marginalised on a grid: for each of `yaw_hypotheses` values,
 // (a) the marker points visible from the camera under that yaw (an LED's cone must contain the
-// camera; points hidden behind the body are not) are matched to the observed markers in their left-
+// camera; the target's own body is not modelled: the cones already exclude the far side) are matched to the observed markers in their left-
 // to-right order, (b) p_B is the Gauss-Newton least-squares solution (3 unknowns, analytic
 // Jacobian) started from the mean ray at the distance the angular spread implies, (c) the
 // hypothesis weighs exp(-chi^2 / 2), and a visible count other than the observed one weighs
@@ -36,7 +36,7 @@
 namespace uvswarm::uvdar {
 
 struct RangingParams {
-  double pixel_sigma_px = 0.35;           ///< Std of a marker centroid, px (uvdar-eval measures it).
+  double pixel_sigma_px = 0.10;           ///< Std of a marker centroid, px (uvdar-eval measures 0.096-0.106 px, seeds 1-3).
   int yaw_hypotheses = 24;                ///< Grid over the relative yaw (0..2 pi), count (>= 1).
   int iterations = 5;                     ///< Gauss-Newton iterations per hypothesis.
   double count_mismatch_weight = 1.0;    ///< Weight factor of a hypothesis that explains a different marker count.
