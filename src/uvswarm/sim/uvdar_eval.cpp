@@ -80,9 +80,18 @@ std::uint8_t plain_read(const std::uint8_t* p, std::size_t n) {
   return largest;
 }
 
+// A target circling the observer at constant distance and angular rate (so that its image speed
+// stays what the episode asks for): p(t) = Rot(axis, omega t) p0.
 struct Target {
-  Vec3 p0, v;
-  double yaw;
+  Vec3 p0;
+  Vec3 axis = Vec3::UnitZ();  // Unit, perpendicular to p0.
+  double omega_rad_s = 0.0;
+  double yaw = 0.0;
+  Vec3 at(double t) const {
+    const double a = omega_rad_s * t;
+    return std::cos(a) * p0 + std::sin(a) * axis.cross(p0);  // Rodrigues with axis . p0 = 0.
+  }
+  Vec3 velocity(double t) const { return omega_rad_s * axis.cross(at(t)); }
 };
 
 struct CrlbSample {
@@ -147,15 +156,13 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
         const uvdar::Pixel a = uvdar::project_C(uvdar::default_camera(), m.R_BC.transpose() * (tg.p0 - m.t_BC_m));
         const uvdar::Pixel b = uvdar::project_C(uvdar::default_camera(), m.R_BC.transpose() * (tg.p0 + delta * d * dir - m.t_BC_m));
         const double px_per_rad = std::hypot(a.row_px - b.row_px, a.col_px - b.col_px) / delta;
-        tg.v = dir * (kSpeeds[si] * fps * d / std::max(px_per_rad, 1.0));
+        tg.axis = tg.p0.normalized().cross(dir).normalized();
+        tg.omega_rad_s = kSpeeds[si] * fps / std::max(px_per_rad, 1.0);
       }
       std::vector<Vec3> p(static_cast<std::size_t>(1 + n_targets)), v(p.size(), Vec3::Zero());
       std::vector<double> yaw(p.size(), 0.0);
       p[0] = Vec3::Zero();
-      for (int k = 0; k < n_targets; ++k) {
-        v[static_cast<std::size_t>(k) + 1] = targets[static_cast<std::size_t>(k)].v;
-        yaw[static_cast<std::size_t>(k) + 1] = targets[static_cast<std::size_t>(k)].yaw;
-      }
+      for (int k = 0; k < n_targets; ++k) yaw[static_cast<std::size_t>(k) + 1] = targets[static_cast<std::size_t>(k)].yaw;
       UniformGrid grid;
       agent::SensorFrame frame;
       std::vector<std::vector<std::vector<int>>> detected(2, std::vector<std::vector<int>>(p.size()));
@@ -163,7 +170,10 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
 
       for (int f = 0; f < opt.frames; ++f) {
         const double t = (f + 1) / fps;
-        for (std::size_t k = 1; k < p.size(); ++k) p[k] = targets[k - 1].p0 + targets[k - 1].v * t;
+        for (std::size_t k = 1; k < p.size(); ++k) {
+          p[k] = targets[k - 1].at(t);
+          v[k] = targets[k - 1].velocity(t);
+        }
         grid.build(p, sc.neighbors.uvdar.max_range_m);
         uv.sense(0, UvTruth{t, &p, &v, &yaw}, grid, frame);
         const bool scored = f >= opt.warmup_frames;
@@ -280,7 +290,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
             if (uv.id_of(static_cast<int>(k)) == fx.id) j = static_cast<int>(k);
           if (j < 0) { ++ghost_fixes; continue; }
           const auto& tg = targets[static_cast<std::size_t>(j) - 1];
-          const Vec3 truth = tg.p0 + tg.v * fx.t_s;
+          const Vec3 truth = tg.at(fx.t_s);
           const geometry::Spherical st = geometry::to_spherical(truth), se = geometry::to_spherical(fx.fix.p_B);
           const int bi = bin_of(st.range_m);
           const bool in_2_10 = st.range_m >= 2.0 && st.range_m < 10.0;

@@ -1,7 +1,7 @@
 // The standard UVDAR accuracy benchmark (`uvswarm uvdar-eval`): one static observer with the
 // default camera pair, episodes of 10 targets with the default layout at random relative positions
-// 2-15 m away (random relative yaw, elevation within +-20 deg), each moving across the line of sight
-// so that its markers' image speed is one of 0.3, 1.5, 3, 6 px/frame; full rendering with noise
+// 2-15 m away (random relative yaw, elevation within +-20 deg), each circling the observer at constant
+// distance so that its markers' image speed is one of 0.3, 1.5, 3, 6 px/frame; full rendering with noise
 // (uv_sensor.hpp, renderer.hpp), the onboard pipeline (pipeline.hpp) and one NeighborFilter.
 //
 // Per target-frame (after the decoder's warm-up of `warmup_frames`):
