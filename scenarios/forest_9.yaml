@@ -13,7 +13,7 @@ world:
     height: 20.0
 swarm:
   count: 9
-  start: {center: [-15.5, 0.0, 5.0], radii: [5.0, 9.0, 2.5], min_spacing: 4.0}
+  start: {center: [-15.5, 0.0, 5.0], radii: [6.0, 10.0, 2.5], min_spacing: 4.0}
   goal: [20.0, 0.0, 5.0]
 perception:
   # Direct localization with the noise of the foundation issue's noisy level (UVDAR-like):

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "uvswarm/geometry/check.hpp"
 
@@ -93,8 +94,8 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Neighbors: tracks predicted to now, expressed in our heading frame.
   neighbors_.clear();
-  auto add_neighbor = [&](const Vec3& p_W, const Vec3& v_track_W, double t_s) {
-    const Vec3 p_now_W = p_W + v_track_W * (frame.t_s - t_s);
+  auto add_neighbor = [&](const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s) {
+    const Vec3 p_now_W = p_W + v_track_W * std::min(frame.t_s - t_s, coast_s);
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
                          ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
                          : v_track_W;
@@ -102,9 +103,9 @@ void Onboard::run_model(const SensorFrame& frame) {
   };
   if (pipeline_) {
     for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) add_neighbor(t.p_W, t.v_W, t.t_s);
+      if (filter_.is_confirmed(t)) add_neighbor(t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
   } else {
-    for (const Track& t : tracker_.tracks()) add_neighbor(t.p_W, t.v_W, t.t_s);
+    for (const Track& t : tracker_.tracks()) add_neighbor(t.p_W, t.v_W, t.t_s, std::numeric_limits<double>::infinity());
   }
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).

@@ -40,6 +40,10 @@ struct AgentConfig {
   std::optional<uvdar::PipelineConfig> uvdar;
   uvdar::FilterParams uvdar_filter;
   double uvdar_rate_hz = 10.0;     ///< Rate of UVDAR fixes (lambda), Hz (> 0).
+  /// A UVDAR track not refreshed is extrapolated with its velocity for at most this long, then held
+  /// where it was last believed to be (until the filter's timeout drops it), s (>= 0): a neighbor
+  /// hidden by a trunk or the own propellers stays an obstacle without drifting away on a noisy velocity.
+  double uvdar_coast_s = 0.5;
 };
 
 /// Introspection of the last model step (for recording and figures; not used by the loop).

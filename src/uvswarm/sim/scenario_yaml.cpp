@@ -319,6 +319,13 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
   // Start positions, then the forest around them.
   StartSpec& st = s.swarm.start;
+  const bool uvdar_level = s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints;
+  // UVDAR cannot see a neighbor straight above or below, and the altitude band then brings such a
+  // pair together: with UVDAR the start region is flattened to the band (the UAVs take off side by side).
+  if (uvdar_level && st.positions_W.empty()) {
+    const double band = s.swarm.agent.altitude_band_m >= 0.0 ? s.swarm.agent.altitude_band_m : kUvdarAltitudeBand_m;
+    if (band > 0.0) st.region_radii_m.z() = std::min(st.region_radii_m.z(), band);
+  }
   if (st.positions_W.empty()) st.positions_W = place_start(st, s.swarm.count, s.seed, *sw);
   if (s.swarm.goal_radius_m <= 0.0) {
     // A compact swarm cannot put every member on one point: the disc that holds `count` UAVs at

@@ -25,7 +25,7 @@ struct FilterParams {
   double accel_sigma_mps2 = 1.0;      ///< Std of the neighbor's acceleration (process noise), m/s^2.
   double initial_speed_sigma_mps = 2.0;  ///< Std of the velocity of a new track, m/s.
   int confirm_hits = 3;               ///< Fixes before a track is reported.
-  double timeout_s = 1.5;             ///< Dropped this long after the last fix, s.
+  double timeout_s = 3.0;             ///< Dropped this long after the last fix, s.
   double gate_chi2 = 30.0;            ///< Mahalanobis gate (3 dof) for a fix.
   int reset_after_rejections = 3;     ///< Consecutive rejected fixes that restart the track.
   double max_speed_mps = 10.0;        ///< Velocity estimates are clamped to this, m/s.
