@@ -96,8 +96,8 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, PaperScenario,
 
 // forest_9 flies noisy neighbors by default (sigma_r 0.3 m, sigma_azimuth 0.05 rad); the grid
 // replaces sigma_r. A run's minimum distance is an extreme value that varies from seed to seed by
-// more than the effect of a small sigma_r: with 5 seeds (the command) the means are 2.89,
-// 3.03, 2.93, 2.77 m; with 40 they are 2.96, 2.92, 2.82, 2.69 m.
+// more than the effect of a small sigma_r: with 5 seeds (the command) the means are 2.65,
+// 2.85, 2.88, 2.70 m; with 40 they are 2.92, 2.92, 2.79, 2.65 m.
 TEST(Figure11Trend, MinDistanceFallsAsRangeNoiseGrows) {
   if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: the trend needs the full seed set";
   constexpr int kSeeds = 40;

@@ -37,9 +37,10 @@ TEST(NeighborFilter, ConfirmsAfterThreeFixesAndDropsAfterTheTimeout) {
   EXPECT_FALSE(f.is_confirmed(f.tracks()[0]));
   f.update(1, Vec3(1, 0, 0), Mat3::Identity() * 0.01, 0.2);
   EXPECT_TRUE(f.is_confirmed(f.tracks()[0]));
-  f.prune(1.6);
+  const double timeout = f.params().timeout_s;
+  f.prune(0.2 + timeout - 0.05);
   EXPECT_EQ(f.tracks().size(), 1u);
-  f.prune(1.75);
+  f.prune(0.2 + timeout + 0.05);
   EXPECT_TRUE(f.tracks().empty());
 }
 
