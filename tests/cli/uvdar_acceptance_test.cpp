@@ -88,7 +88,7 @@ TEST(UvdarAcceptance, Open4SurvivesTheSunInView) {
 TEST(UvdarAcceptance, EvalMeetsTheAccuracyGoals) {
   const fs::path out = fs::path(::testing::TempDir()) / "uvdar-acceptance-eval";
   const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --out " + out.string() +
-                          (quick() ? " --episodes 1" : "");
+                          (quick() ? " --episodes 2" : "");
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
   std::ifstream f(out / "uvdar_eval.json");
