@@ -17,6 +17,12 @@ namespace uvswarm::cli::test_support {
 namespace fs = std::filesystem;
 
 /// `s` quoted for the shell.
+/// UVSWARM_QUICK=1 (the sanitizer build): the acceptance runs use fewer seeds or are skipped.
+inline bool quick() {
+  const char* q = std::getenv("UVSWARM_QUICK");
+  return q != nullptr && std::string(q) == "1";
+}
+
 inline std::string quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q.append(c == '\'' ? std::string("'\\''") : std::string(1, c));

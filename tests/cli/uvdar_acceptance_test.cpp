@@ -17,15 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
-bool quick() {
-  const char* q = std::getenv("UVSWARM_QUICK");
-  return q != nullptr && std::string(q) == "1";
-}
+using uvswarm::cli::test_support::quick;
 
 nlohmann::json summary_of_run(const std::string& args, const std::string& tag) {
   const fs::path out = fs::path(::testing::TempDir()) / ("uvdar-acceptance-" + tag);

@@ -215,14 +215,14 @@ TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
                                                           "    uvdar: {blink: frequency, frame_drop: 0.2, sun_azimuth: 1.0}\n");
   const Scenario s = load_scenario(path, {});
   EXPECT_EQ(s.neighbors.model, NeighborModel::kUvdar);
-  ASSERT_TRUE(s.swarm.agent.uvdar.has_value());
+  ASSERT_TRUE(s.swarm.agent.uvdar != nullptr);
   EXPECT_EQ(s.swarm.agent.uvdar->codebook.mode, uvdar::BlinkMode::kFrequency);
   EXPECT_EQ(s.neighbors.uvdar.frame_drop, 0.2);
   EXPECT_TRUE(s.neighbors.uvdar.sun);
   EXPECT_EQ(s.neighbors.uvdar.led_layout.name, "quadrotor");
   // Without UVDAR the agent has no pipeline.
-  EXPECT_FALSE(load_scenario(kOpen4, {}).swarm.agent.uvdar.has_value());
-  EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar.has_value());
+  EXPECT_FALSE(load_scenario(kOpen4, {}).swarm.agent.uvdar != nullptr);
+  EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar != nullptr);
 }
 
 TEST(ScenarioErrors, UvdarSettingsAreChecked) {

@@ -37,7 +37,9 @@ struct AgentConfig {
   /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through
   /// this pipeline, its fixes through `uvdar_filter`, and the filter's confirmed tracks are the
   /// neighbors. Without it, SensorFrame::neighbors and `tracker` are used.
-  std::optional<uvdar::PipelineConfig> uvdar;
+  /// Shared and immutable: every agent of a swarm uses the same one, and a pointer keeps the per-agent
+  /// state small (an inline config of ~1 KB per agent made the 1000-UAV tick 1.5x slower).
+  std::shared_ptr<const uvdar::PipelineConfig> uvdar;
   uvdar::FilterParams uvdar_filter;
   double uvdar_rate_hz = 10.0;     ///< Rate of UVDAR fixes (lambda), Hz (> 0).
   /// A UVDAR track not refreshed is extrapolated with its velocity for at most this long, then held

@@ -351,7 +351,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (s.swarm.count > pc.codebook.size())
       r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +
                           uvdar::to_string(u.blink) + "' has " + std::to_string(pc.codebook.size()));
-    s.swarm.agent.uvdar = std::move(pc);
+    s.swarm.agent.uvdar = std::make_shared<const uvdar::PipelineConfig>(std::move(pc));
     s.swarm.agent.uvdar_rate_hz = s.neighbors.rate_hz;
     if (s.swarm.agent.altitude_band_m < 0.0) s.swarm.agent.altitude_band_m = kUvdarAltitudeBand_m;
     s.swarm.agent.own_history_s = std::max(s.swarm.agent.own_history_s, 1.0);

@@ -99,13 +99,7 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
       mounts_(uvdar::camera_rig(cfg_.cameras)),
       renderer_(make_renderer(cfg_, sc.seed)) {
   marker_points_B_ = layout_.marker_points_B();
-  leds_at_.resize(marker_points_B_.size());
-  for (std::size_t l = 0; l < layout_.leds.size(); ++l)
-    for (std::size_t j = 0; j < marker_points_B_.size(); ++j)
-      if ((layout_.leds[l].p_B - marker_points_B_[j]).norm() < 0.01) {
-        leds_at_[j].push_back(static_cast<int>(l));
-        break;
-      }
+  leds_at_ = layout_.leds_at_markers();
   for (const auto& m : mounts_) masks_.push_back(uvdar::own_body_mask(camera_, m, uvdar::AirframeShape{}));
   const int n = sc.swarm.count;
   agents_.reserve(static_cast<std::size_t>(n));

@@ -72,19 +72,27 @@ void BlinkDecoder::classify_track(MarkerTrack& t) const {
   t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence, t.known);
 }
 
+void BlinkDecoder::mark_unseen(MarkerTrack& t, bool bit_known) {
+  t.bits <<= 1;
+  t.known = (t.known << 1) | (bit_known ? 1u : 0u);
+  ++t.frames;
+  ++t.misses;
+  t.seen = false;
+}
+
+void BlinkDecoder::drop_lost_tracks() {
+  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
+                               [&](const MarkerTrack& t) { return t.misses > params_.max_misses; }),
+                tracks_.end());
+}
+
 void BlinkDecoder::push_lost_frame() {
   for (auto& t : tracks_) {
     t.x_px += t.vx_px;
     t.y_px += t.vy_px;
-    t.bits <<= 1;
-    t.known <<= 1;  // Unknown: the frame never arrived.
-    ++t.frames;
-    ++t.misses;
-    t.seen = false;
+    mark_unseen(t, false);  // Unknown: the frame never arrived.
   }
-  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
-                               [&](const MarkerTrack& t) { return t.misses > params_.max_misses; }),
-                tracks_.end());
+  drop_lost_tracks();
   for (auto& t : tracks_) classify_track(t);
 }
 
@@ -147,18 +155,9 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
     t.seen = true;
   }
   // 3. Tracks without a point this frame: a 0 bit; drop the long-lost ones.
-  for (std::size_t ti = 0; ti < tracks_.size(); ++ti) {
-    if (track_hit_[ti]) continue;
-    MarkerTrack& t = tracks_[ti];
-    t.bits <<= 1;
-    t.known = (t.known << 1) | 1u;
-    ++t.frames;
-    ++t.misses;
-    t.seen = false;
-  }
-  tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
-                               [&](const MarkerTrack& t) { return t.misses > params_.max_misses; }),
-                tracks_.end());
+  for (std::size_t ti = 0; ti < tracks_.size(); ++ti)
+    if (!track_hit_[ti]) mark_unseen(tracks_[ti], true);  // A dark frame: a known 0.
+  drop_lost_tracks();
   // 4. New tracks for the points nobody claimed.
   const std::size_t established = tracks_.size();
   for (int j = 0; j < np; ++j) {

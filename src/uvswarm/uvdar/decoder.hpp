@@ -102,6 +102,8 @@ class BlinkDecoder {
 
  private:
   void classify_track(MarkerTrack& t) const;
+  void mark_unseen(MarkerTrack& t, bool bit_known);  // No point this frame: a 0 (known) or an erasure.
+  void drop_lost_tracks();                            // Tracks unseen for more than max_misses frames.
 
   Codebook book_;
   DecoderParams params_;

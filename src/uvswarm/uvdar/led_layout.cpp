@@ -119,4 +119,16 @@ LedLayout led_layout_by_name(const std::string& name_or_path) {
   return load_led_layout(name_or_path);
 }
 
+std::vector<std::vector<int>> LedLayout::leds_at_markers() const {
+  const std::vector<Vec3> points = marker_points_B();
+  std::vector<std::vector<int>> at(points.size());
+  for (std::size_t l = 0; l < leds.size(); ++l)
+    for (std::size_t j = 0; j < points.size(); ++j)
+      if ((leds[l].p_B - points[j]).norm() < 0.01) {
+        at[j].push_back(static_cast<int>(l));
+        break;
+      }
+  return at;
+}
+
 }  // namespace uvswarm::uvdar

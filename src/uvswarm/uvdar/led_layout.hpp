@@ -40,6 +40,9 @@ struct LedLayout {
 
   /// Distinct LED positions (LEDs closer than 1 cm are one marker), in order of first appearance.
   std::vector<Vec3> marker_points_B() const;
+
+  /// For each of marker_points_B(), the indices of the LEDs at that point.
+  std::vector<std::vector<int>> leds_at_markers() const;
 };
 
 /// The quadrotor layout of REFERENCE §2 (4 arm ends x 2 LEDs).

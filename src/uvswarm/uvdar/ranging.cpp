@@ -53,15 +53,7 @@ Ranger::Ranger(OcamModel model, CameraMount mount, LedLayout layout, RangingPara
     : model_(std::move(model)), mount_(std::move(mount)), layout_(std::move(layout)), params_(params) {
   UVSWARM_CHECK(params_.pixel_sigma_px > 0.0 && params_.yaw_hypotheses >= 1 && params_.iterations >= 1, "ranging params");
   points_B_ = layout_.marker_points_B();
-  leds_at_.resize(points_B_.size());
-  for (std::size_t l = 0; l < layout_.leds.size(); ++l) {
-    for (std::size_t j = 0; j < points_B_.size(); ++j) {
-      if ((layout_.leds[l].p_B - points_B_[j]).norm() < 0.01) {
-        leds_at_[j].push_back(static_cast<int>(l));
-        break;
-      }
-    }
-  }
+  leds_at_ = layout_.leds_at_markers();
 }
 
 void Ranger::ray_B(const MarkerPixel& m, Vec3& ray, double& sigma_rad) const {
