@@ -3,7 +3,8 @@
 //   <= 0.6 m and azimuth RMSE <= 0.05 rad; crlb_ratio_distance <= 1.5. (The speed goals of the same
 //   run are not asserted here: speed is checked by benchmarks, never by timed tests.)
 // - open_4 with `uvdar` neighbors, seeds 1-10: no collision, every goal reached, min distance >= 1.5;
-//   and with 20 % of the camera frames lost (seeds 1-3) or the sun low in the sky (seeds 1-2).
+//   and with 20 % of the camera frames lost (seeds 1-3) or the sun low in the sky (seeds 1-2);
+//   forest_9 with `uvdar`, seed 6 (the edge-aligned pair; seeds 1-10 are measured in docs/uvdar.md).
 // UVSWARM_QUICK=1 (the sanitizer build, where one UVDAR run of open_4 takes minutes) skips the swarm
 // runs (tests/sim covers the UVDAR levels under the sanitizers) and runs a shorter benchmark.
 #include <gtest/gtest.h>
@@ -26,9 +27,9 @@ const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
 using uvswarm::cli::test_support::quick;
 
-nlohmann::json summary_of_run(const std::string& args, const std::string& tag) {
+nlohmann::json summary_of_run(const std::string& args, const std::string& tag, const std::string& scenario = "open_4") {
   const fs::path out = fs::path(::testing::TempDir()) / ("uvdar-acceptance-" + tag);
-  const std::string cmd = std::string(UVSWARM_CLI) + " run " + kSourceDir + "/scenarios/open_4.yaml " + args +
+  const std::string cmd = std::string(UVSWARM_CLI) + " run " + kSourceDir + "/scenarios/" + scenario + ".yaml " + args +
                           " --quiet --threads 2 --out " + out.string();
   const int status = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
@@ -54,6 +55,15 @@ TEST(UvdarAcceptance, Open4WithUvdarNeighbors) {
     expect_safe(s, "seed " + std::to_string(seed));
     EXPECT_EQ(s["perception"]["neighbors"].get<std::string>(), "uvdar");
   }
+}
+
+TEST(UvdarAcceptance, Forest9SeedWithAnEdgeAlignedPair) {
+  // forest_9 seed 6: UAV 8's bit edges fall mid-exposure in UAV 4's cameras for the whole run; before
+  // the edge reading (decoder step 7) UAV 4 never decoded UAV 8 and they collided. Seeds 1-10 are
+  // measured in docs/uvdar.md (about 3 minutes); this one (~30 s) guards the fix.
+  if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: minutes per run under the sanitizers";
+  const auto s = summary_of_run("--seed 6 --set perception.neighbors.model=uvdar", "forest", "forest_9");
+  expect_safe(s, "forest_9 seed 6");
 }
 
 TEST(UvdarAcceptance, Open4SurvivesLostFrames) {

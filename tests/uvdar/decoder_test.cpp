@@ -170,5 +170,93 @@ TEST(Decoder, ClassifyExactAndCorruptedWindows) {
   }
 }
 
+// The reading of an emitter whose bit edges fall mid-exposure (both clocks at the same rate, so it
+// lasts): half-bright frames on the code's edges, crisp frames elsewhere.
+struct EdgeReading {
+  std::uint64_t bits = 0, known = 0, partial = 0;
+};
+EdgeReading edge_reading(const Codebook& book, int id, long phase, int n) {
+  EdgeReading r;
+  for (int i = 0; i < n; ++i) {
+    const bool b = book.bit(id, phase - i), prev = book.bit(id, phase - i - 1);
+    const std::uint64_t m = std::uint64_t{1} << i;
+    if (b != prev) r.partial |= m;
+    else {
+      r.known |= m;
+      if (b) r.bits |= m;
+    }
+  }
+  return r;
+}
+
+TEST(Decoder, EdgeAlignedReadingsDecodeToTheirCodeOnly) {
+  // Every code at every phase, as an edge-aligned emitter would be read over the window: the right
+  // ID with distance 0, still right with one frame misread (a crisp frame where an edge is, or the
+  // other way) or else rejected, never another code's ID.
+  for (const Codebook& book : {binary_codebook(), frequency_codebook()}) {
+    const BlinkDecoder dec(book);
+    const int n = dec.params().window_frames;
+    int min_margin = n;
+    long misread = 0, right = 0;
+    for (int id = 0; id < book.size(); ++id) {
+      for (long phase = 0; phase < static_cast<long>(book.codes[static_cast<std::size_t>(id)].size()); ++phase) {
+        const EdgeReading r = edge_reading(book, id, 100 + phase, n);
+        int d = -1;
+        double conf = 0.0;
+        ASSERT_EQ(dec.classify_edges(r.bits, r.known, r.partial, n, &d, &conf), id) << "code " << id << " phase " << phase;
+        EXPECT_EQ(d, 0);
+        min_margin = std::min(min_margin, static_cast<int>(std::lround(conf * n)));
+        for (int i = 0; i < n; ++i) {
+          const std::uint64_t m = std::uint64_t{1} << i;
+          EdgeReading bad = r;
+          if (bad.partial & m) {  // The edge frame read crisp (as the newer bit).
+            bad.partial &= ~m;
+            bad.known |= m;
+            if (book.bit(id, 100 + phase - i)) bad.bits |= m;
+          } else {  // A crisp frame read half-bright.
+            bad.known &= ~m;
+            bad.bits &= ~m;
+            bad.partial |= m;
+          }
+          const int got = dec.classify_edges(bad.bits, bad.known, bad.partial, n, &d, &conf);
+          EXPECT_TRUE(got == id || got == -1) << "code " << id << " phase " << phase << " frame " << i << " -> " << got;
+          ++misread;
+          right += got == id;
+        }
+      }
+    }
+    EXPECT_GE(min_margin, dec.params().min_margin) << "codebook of size " << book.size();
+    // Measured: binary 4990 of 5040 (99.0 %), frequency all; the rest are rejected, never misnamed.
+    EXPECT_GE(static_cast<double>(right) / static_cast<double>(misread), 0.985) << "codebook of size " << book.size();
+  }
+}
+
+TEST(Decoder, AnEdgeAlignedEmitterIsDecodedAndASteadyPointIsNot) {
+  // Code 8 of the binary book is mostly edges: read with the edges erased it has too few known
+  // bits; the edge reading decodes it. A steady point with the same half-bright frames does not.
+  const Codebook book = binary_codebook();
+  for (int id = 0; id < book.size(); ++id) {
+    BlinkDecoder dec(book);
+    std::vector<Point> pts;
+    for (int f = 0; f < 40; ++f) {
+      const bool b = book.bit(id, f), prev = book.bit(id, f - 1);
+      pts.clear();
+      const double sum = b == prev ? (b ? 1000.0 : 0.0) : 500.0;  // Half the light on an edge.
+      if (sum > 0.0) pts.push_back({100, 100, 200, sum});
+      dec.push(pts);
+    }
+    ASSERT_EQ(dec.tracks().size(), 1u) << "code " << id;
+    EXPECT_EQ(dec.tracks()[0].id, id);
+  }
+  BlinkDecoder dec(book);
+  std::vector<Point> pts;
+  for (int f = 0; f < 40; ++f) {
+    pts.assign(1, {100, 100, 200, f % 7 == 3 ? 500.0 : 1000.0});
+    dec.push(pts);
+  }
+  ASSERT_EQ(dec.tracks().size(), 1u);
+  EXPECT_EQ(dec.tracks()[0].id, -1);
+}
+
 }  // namespace
 }  // namespace uvswarm::uvdar

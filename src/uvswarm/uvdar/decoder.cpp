@@ -25,9 +25,13 @@ BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::mov
     const long period = static_cast<long>(book_.codes[static_cast<std::size_t>(k)].size());
     for (long s = 0; s < period; ++s) {
       std::uint64_t p = 0;
-      for (int i = 0; i < 64; ++i)
+      std::uint64_t e = 0;
+      for (int i = 0; i < 64; ++i) {
         if (book_.bit(k, s - i)) p |= std::uint64_t{1} << i;
+        if (book_.bit(k, s - i) != book_.bit(k, s - i - 1)) e |= std::uint64_t{1} << i;
+      }
       patterns_.push_back(p);
+      edges_.push_back(e);
     }
   }
   offset_.push_back(static_cast<int>(patterns_.size()));
@@ -61,20 +65,58 @@ int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double
   return best_id;
 }
 
+int BlinkDecoder::classify_edges(std::uint64_t bits, std::uint64_t known, std::uint64_t partial, int n,
+                                 int* best_distance, double* confidence) const {
+  n = std::min(n, params_.window_frames);
+  const std::uint64_t window = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
+  partial &= window & ~known;
+  known &= window;
+  const std::uint64_t observed = known | partial;
+  n = __builtin_popcountll(observed);
+  int best = std::numeric_limits<int>::max(), second = std::numeric_limits<int>::max(), best_id = -1;
+  for (int k = 0; k + 1 < static_cast<int>(offset_.size()); ++k) {
+    int d = std::numeric_limits<int>::max();
+    for (int j = offset_[static_cast<std::size_t>(k)]; j < offset_[static_cast<std::size_t>(k) + 1]; ++j) {
+      const std::uint64_t e = edges_[static_cast<std::size_t>(j)];
+      // Wrong: a crisp frame on an edge, a half-bright one off the edges, a crisp bit off the code.
+      const std::uint64_t wrong = (e & known) | (~e & partial) | (~e & known & (bits ^ patterns_[static_cast<std::size_t>(j)]));
+      d = std::min(d, __builtin_popcountll(wrong & observed));
+    }
+    if (d < best) {
+      second = best;
+      best = d;
+      best_id = k;
+    } else if (d < second) {
+      second = d;
+    }
+  }
+  if (second == std::numeric_limits<int>::max()) second = n;
+  if (best_distance) *best_distance = best;
+  const int margin = second - best;
+  if (confidence) *confidence = n > 0 ? std::max(0.0, static_cast<double>(margin) / n) : 0.0;
+  if (best > params_.max_errors || margin < params_.min_margin) return -1;
+  return best_id;
+}
+
 void BlinkDecoder::classify_track(MarkerTrack& t) const {
   const int n = std::min(t.frames, params_.window_frames);
   const std::uint64_t window = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
-  if (t.frames < params_.min_frames || __builtin_popcountll(t.known & window) < params_.min_frames * 3 / 4) {
-    t.id = -1;
-    t.confidence = 0.0;
-    return;
-  }
-  t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence, t.known);
+  t.id = -1;
+  t.confidence = 0.0;
+  if (t.frames < params_.min_frames) return;
+  const int quota = params_.min_frames * 3 / 4;
+  if (__builtin_popcountll(t.known & window) >= quota)
+    t.id = classify(t.bits, t.frames, &t.best_distance, &t.confidence, t.known);
+  // The hard reading failed or had too few known bits: an edge-aligned emitter?
+  if (t.id < 0 && __builtin_popcountll(t.partial & window) >= 2 &&
+      __builtin_popcountll((t.known | t.partial) & window) >= quota)
+    t.id = classify_edges(t.bits, t.known, t.partial, t.frames, &t.best_distance, &t.confidence);
 }
 
 void BlinkDecoder::mark_unseen(MarkerTrack& t, bool bit_known) {
   t.bits <<= 1;
   t.known = (t.known << 1) | (bit_known ? 1u : 0u);
+  t.partial <<= 1;
   ++t.frames;
   ++t.misses;
   t.seen = false;
@@ -146,9 +188,12 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
     const double level = brightness(z);
     const bool on = t.on_level <= 0.0 || level >= params_.on_level_fraction * t.on_level;
     const bool off = !on && level < params_.off_level_fraction * t.on_level;
-    if (on) t.on_level = t.on_level <= 0.0 ? level : 0.8 * t.on_level + 0.2 * level;
+    // Fast up, slow down: a track that began on a half-bright frame must not learn that as "on".
+    if (level > t.on_level) t.on_level = t.on_level <= 0.0 ? level : 0.5 * (t.on_level + level);
+    else if (on) t.on_level = 0.8 * t.on_level + 0.2 * level;
     t.bits = (t.bits << 1) | (on ? 1u : 0u);
     t.known = (t.known << 1) | ((on || off) ? 1u : 0u);
+    t.partial = (t.partial << 1) | ((on || off) ? 0u : 1u);
     ++t.frames;
     ++t.hits;
     t.misses = 0;

@@ -16,6 +16,14 @@
 // Without erasures, an emitter whose LED clock puts its bit edges in the middle of the observer's
 // exposure (a fixed phase: both run at 60 Hz) reads every transition as "on" and is never decoded.
 //
+// Edge-aligned emitters: every UAV's LED clock and camera run at the same rate, so a pair whose
+// offsets put the emitter's bit edges in the middle of the observer's exposures stays that way: every
+// transition frame shows a half-bright blob, and a code made mostly of transitions leaves too few
+// known bits to decode. Such a history is evidence, not noise: when the hard reading above fails
+// and the track has half-bright frames, it is matched a second way (classify_edges): half-bright
+// frames where the code changes bit, crisp frames reading the code where it does not. A point that
+// does not blink has no half-bright frames; one that flickers at random misses the edges.
+//
 // Siblings: a marker that is faint (missed frames corrupt its history) or was just found gets the ID
 // of a decoded marker nearby that blinks in step with it (the other markers of the same UAV).
 //
@@ -65,6 +73,7 @@ struct MarkerTrack {
   double vx_px = 0.0, vy_px = 0.0;  ///< Image velocity, px/frame.
   std::uint64_t bits = 0;           ///< Blink history, bit 0 = latest frame.
   std::uint64_t known = 0;          ///< Which bits of `bits` are known (0: erasure or before the track).
+  std::uint64_t partial = 0;        ///< Frames whose point was half-bright (the erasures among the hits).
   int frames = 0;                   ///< Frames since the track began (history length).
   int hits = 0;                     ///< Frames with a point.
   int misses = 0;                   ///< Consecutive frames without a point.
@@ -100,6 +109,12 @@ class BlinkDecoder {
   int classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
                std::uint64_t known = ~std::uint64_t{0}) const;
 
+  /// Classifies a history read with every bit edge inside the exposure (see "Edge-aligned
+  /// emitters" above): `partial` frames are expected exactly where the code changes bit, and the
+  /// crisp frames (`known`) elsewhere must read the code. Same outputs as classify().
+  int classify_edges(std::uint64_t bits, std::uint64_t known, std::uint64_t partial, int n, int* best_distance,
+                     double* confidence) const;
+
  private:
   void classify_track(MarkerTrack& t) const;
   void mark_unseen(MarkerTrack& t, bool bit_known);  // No point this frame: a 0 (known) or an erasure.
@@ -108,6 +123,7 @@ class BlinkDecoder {
   Codebook book_;
   DecoderParams params_;
   std::vector<std::uint64_t> patterns_;  // patterns_[offset_[k] + phase]: code k ending at phase.
+  std::vector<std::uint64_t> edges_;     // edges_[j]: frames of patterns_[j] whose bit differs from the previous.
   std::vector<int> offset_;
   std::vector<MarkerTrack> tracks_;
   struct Pair { double d2; int track; int point; };
