@@ -28,6 +28,10 @@ target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
 
+# Flight stack (issue 4): the MPC tracker and its QP solver.
+add_library(uvswarm_flight uvswarm/flight/qp.cpp uvswarm/flight/mpc.cpp)
+target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry)
+
 add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp)
 target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)
 
