@@ -28,9 +28,19 @@ target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
 
-# Flight stack (issue 4): the MPC tracker and its QP solver.
-add_library(uvswarm_flight uvswarm/flight/qp.cpp uvswarm/flight/mpc.cpp)
-target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry)
+# Flight stack (issue 4): airframes, dynamics and sensor models (used by sim), the rate controller and
+# mixer, the SO(3) controller, the MPC tracker and its QP solver, the estimator (used onboard).
+add_library(uvswarm_flight
+  uvswarm/flight/qp.cpp
+  uvswarm/flight/mpc.cpp
+  uvswarm/flight/airframe.cpp
+  uvswarm/flight/dynamics.cpp
+  uvswarm/flight/sensors.cpp
+  uvswarm/flight/autopilot.cpp
+  uvswarm/flight/so3_controller.cpp
+  uvswarm/flight/estimator.cpp)
+# world: InputError/MapReader (airframe files) and Rng (sensor noise).
+target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry uvswarm_world)
 
 add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp)
 target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)
