@@ -258,5 +258,31 @@ TEST(Decoder, AnEdgeAlignedEmitterIsDecodedAndASteadyPointIsNot) {
   EXPECT_EQ(dec.tracks()[0].id, -1);
 }
 
+TEST(Decoder, SiblingsMustBlinkExactlyInStep) {
+  // A marker found late (too few frames to decode itself) takes the ID of a decoded marker nearby
+  // only if its history agrees on every bit both know (sibling_max_distance 0): one differing bit
+  // and it stays without an ID.
+  const Codebook book = binary_codebook();
+  for (int flip : {-1, 3}) {
+    BlinkDecoder dec(book);
+    std::vector<Point> pts;
+    for (int f = 0; f < 50; ++f) {
+      pts.clear();
+      const bool b = book.bit(0, f);
+      if (b) pts.push_back({100, 100, 200});
+      bool late = f >= 38 && book.bit(0, f);
+      if (f == 50 - 1 - flip) late = !late;  // Frame `flip` frames before the last one.
+      if (late) pts.push_back({130, 100, 200});
+      dec.push(pts);
+    }
+    const MarkerTrack* late_track = nullptr;
+    for (const auto& t : dec.tracks())
+      if (std::abs(t.x_px - 130.0) < 1.0) late_track = &t;
+    ASSERT_NE(late_track, nullptr);
+    ASSERT_LT(late_track->frames, dec.params().min_frames);
+    EXPECT_EQ(late_track->id, flip < 0 ? 0 : -1) << (flip < 0 ? "in step" : "one bit off");
+  }
+}
+
 }  // namespace
 }  // namespace uvswarm::uvdar

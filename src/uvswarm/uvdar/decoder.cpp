@@ -243,8 +243,12 @@ void BlinkDecoder::push(const std::vector<Point>& points) {
       if (dx * dx + dy * dy > r2) continue;
       const int n = std::min({t.frames, o.frames, params_.window_frames});
       const std::uint64_t mask = (n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1)) & t.known & o.known;
-      if (__builtin_popcountll(mask) < params_.sibling_min_overlap) continue;
+      const int ones = __builtin_popcountll(t.bits & mask);
+      if (__builtin_popcountll(mask) < params_.sibling_min_overlap || ones < params_.sibling_min_each ||
+          __builtin_popcountll(mask) - ones < params_.sibling_min_each)
+        continue;
       const int d = __builtin_popcountll((t.bits ^ o.bits) & mask);
+      if (d > params_.sibling_max_distance) continue;
       if (d < best_d || (d == best_d && n > best_n)) {
         // Two decoded neighbors with different IDs that both fit: ambiguous, take none.
         if (d == best_d && best_id >= 0 && best_id != o.id) {

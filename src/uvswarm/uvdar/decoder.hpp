@@ -65,6 +65,7 @@ struct DecoderParams {
   double sibling_radius_px = 80.0;
   int sibling_min_overlap = 8;     ///< Frames, (<= window).
   int sibling_max_distance = 0;    ///< Bits.
+  int sibling_min_each = 3;        ///< The overlap must hold at least this many ones and this many zeros, bits.
 };
 
 /// One followed bright point.
