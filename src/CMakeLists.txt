@@ -1,5 +1,5 @@
 # One library per module (DESIGN §3); dependencies point one way (as linked below):
-# geometry <- world <- {swarm, uvdar} <- agent <- sim <- cli. agent never links or includes sim, and includes
+# geometry <- world <- {swarm, uvdar} <- agent <- sim <- cli; geometry <- lidar <- agent. agent never links or includes sim, and includes
 # nothing of world/: the onboard software cannot reach the truth (DESIGN §2).
 
 add_library(uvswarm_geometry uvswarm/geometry/shapes.cpp)
@@ -27,6 +27,11 @@ target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
+
+# 2D laser: the scan type, the scanner model (used by sim only: it casts into plain geometry shapes)
+# and the obstacle extraction (used by agent). Geometry only: nothing here can reach the world.
+add_library(uvswarm_lidar uvswarm/lidar/scanner.cpp uvswarm/lidar/extraction.cpp)
+target_link_libraries(uvswarm_lidar PUBLIC uvswarm_geometry)
 
 # Flight stack (issue 4): airframes, dynamics and sensor models (used by sim), the rate controller and
 # mixer, the SO(3) controller, the MPC tracker and its QP solver, the estimator (used onboard).
