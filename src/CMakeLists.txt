@@ -47,8 +47,8 @@ add_library(uvswarm_flight
 # world: InputError/MapReader (airframe files) and Rng (sensor noise).
 target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry uvswarm_world)
 
-add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp)
-target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)
+add_library(uvswarm_agent uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp uvswarm/agent/flight_stack.cpp)
+target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_lidar uvswarm_flight uvswarm_geometry)
 
 add_library(uvswarm_sim
   uvswarm/sim/scenario_yaml.cpp
@@ -59,7 +59,10 @@ add_library(uvswarm_sim
   uvswarm/sim/thread_pool.cpp
   uvswarm/sim/recorder.cpp
   uvswarm/sim/uv_sensor.cpp
-  uvswarm/sim/uvdar_eval.cpp)
+  uvswarm/sim/uvdar_eval.cpp
+  uvswarm/sim/lidar_sensor.cpp
+  uvswarm/sim/lidar_eval.cpp
+  uvswarm/sim/flight_sim.cpp)
 target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 

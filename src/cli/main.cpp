@@ -18,6 +18,7 @@
 
 #include "output_dir.hpp"
 #include "progress.hpp"
+#include "uvswarm/sim/lidar_eval.hpp"
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/simulator.hpp"
@@ -367,6 +368,38 @@ int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes,
   return kExitOk;
 }
 
+// `lidar-eval`: the lidar extraction benchmark (sim/lidar_eval.hpp) -> DIR/lidar_eval.json, and a
+// short summary on stdout.
+int cmd_lidar_eval(const std::string& out_arg, std::uint64_t seed, int layouts, bool quiet) {
+  const std::string out = out_arg.empty() ? "results/lidar_eval" : out_arg;
+  if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
+    throw world::InputError("--out " + out + ": exists and is not a directory");
+  StagedDir staged(out);
+  sim::LidarEvalOptions opt;
+  opt.seed = seed;
+  opt.layouts = layouts;
+  if (!quiet) std::fprintf(stderr, "lidar-eval: %d layouts x %d scans, seed %llu ...\n", layouts, opt.poses,
+                           static_cast<unsigned long long>(seed));
+  const nlohmann::json j = sim::run_lidar_eval(opt);
+  {
+    std::ofstream f(staged.path() + "/lidar_eval.json");
+    f << j.dump(2) << "\n";
+    if (!f) throw std::runtime_error("cannot write " + staged.path() + "/lidar_eval.json");
+  }
+  staged.commit();
+  if (!quiet) {
+    auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+    std::printf("circles: precision %.4f, recall %.4f, mean centre error %.4f m (L/sqrt(3) rule: %.4f m)\n",
+                num(j["circle_precision"]), num(j["circle_recall"]), num(j["mean_center_error_m"]),
+                num(j["chord_rule_circles"]["mean_center_error_m"]));
+    std::printf("lines: precision %.4f, recall %.4f; us per scan: extraction %.1f (CPU %.1f), scanner %.1f\n",
+                num(j["line_precision"]), num(j["line_recall"]), num(j["us_per_scan"]["extraction"]),
+                num(j["us_per_scan"]["extraction_cpu"]), num(j["us_per_scan"]["scanner"]));
+    std::printf("%s/lidar_eval.json\n", out.c_str());
+  }
+  return kExitOk;
+}
+
 }  // namespace
 }  // namespace uvswarm::cli
 
@@ -383,6 +416,7 @@ int main(int argc, char** argv) {
       "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
       "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
       "  uvswarm uvdar-eval --out results/uvdar_eval --seed 1\n"
+      "  uvswarm lidar-eval --out results/lidar_eval --seed 1\n"
       "Exit status: 0 when the run completed (collisions are results), 2 on bad input\n"
       "(one line: file:line:col: message), 1 when the output could not be written.");
   app.set_version_flag("--version", "uvswarm 0.1");
@@ -440,6 +474,17 @@ int main(int argc, char** argv) {
                "relative yaw, moving so that their markers' image speed is 0.3, 1.5, 3 or 6 px/frame. Fields of\n"
                "uvdar_eval.json: docs/uvdar.md.");
 
+  std::string lidar_seed = "1";
+  int lidar_layouts = uvswarm::sim::LidarEvalOptions{}.layouts;
+  auto* lidar_eval = app.add_subcommand("lidar-eval", "The lidar extraction benchmark: scans of random forests and wall "
+                                                      "layouts through the onboard extraction; write DIR/lidar_eval.json.");
+  lidar_eval->add_option("--out", out, "Output directory (default: results/lidar_eval); replaced whole on success");
+  lidar_eval->add_option("--seed", lidar_seed, "Seed (default 1)");
+  lidar_eval->add_option("--layouts", lidar_layouts, "Random layouts, 20 scans each (default 60)")->check(CLI::Range(1, 100000));
+  lidar_eval->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  lidar_eval->footer("\nHalf the layouts are walls only, half forests of trunks with walls; scans from random poses\n"
+                     "(tilt up to 0.05 rad) with the RPLiDAR A3 model. Fields of lidar_eval.json: docs/lidar.md.");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -461,6 +506,11 @@ int main(int argc, char** argv) {
       return cmd_run(scenario, out, seed, sets, quiet, threads);
     }
     if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
+    if (*lidar_eval) {
+      const auto seeds = parse_seeds(lidar_seed);
+      if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + lidar_seed + ": give one seed");
+      return cmd_lidar_eval(out, seeds.front(), lidar_layouts, quiet);
+    }
     if (*eval) {
       const auto seeds = parse_seeds(eval_seed);
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + eval_seed + ": give one seed");

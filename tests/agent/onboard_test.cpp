@@ -4,19 +4,23 @@
 // The invariant has three parts checked here:
 //  1. at compile time, Onboard::step's signature: the agent's own SensorFrame in, its own Command out;
 //  2. at compile time, SensorFrame holds exactly t_s, own, neighbors_updated, neighbors,
-//     obstacles_updated, circles, lines, uv (a structured binding of 8 names only compiles with exactly 8
-//     data members; designated initializers only compile with these names in this order), and a UV
-//     frame is an image or points of the agent's own camera;
-//  3. the agent's CMake target links only uvswarm_swarm, uvswarm_uvdar and uvswarm_geometry
-//     (src/CMakeLists.txt), so it cannot see the simulator, the world's truth or another agent;
-//     AgentSourcesReachOnlySwarmUvdarAndGeometry reads that line and the agent's and uvdar's
-//     #includes to keep it so.
+//     obstacles_updated, circles, lines, uv, scan, flight (a structured binding of 10 names only compiles
+//     with exactly 10 data members; designated initializers only compile with these names in this order),
+//     a UV frame is an image or points of the agent's own camera, a laser scan is its own ranges, and the
+//     flight sensors are its own IMU, AHRS, GNSS and range finder samples;
+//  3. the agent's CMake target links only uvswarm_swarm, uvswarm_uvdar, uvswarm_lidar, uvswarm_flight
+//     and uvswarm_geometry (src/CMakeLists.txt), so it cannot see the simulator, the world's truth or
+//     another agent; AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry reads that line and the
+//     agent's, uvdar's, lidar's and flight's #includes to keep it so. flight/ holds the truth's dynamics
+//     and the sensor models too (the sim uses them): the agent's sources never name them.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <numbers>
 #include <regex>
 #include <sstream>
@@ -49,19 +53,39 @@ void expect_near(const Vec3& actual, const Vec3& expected, double tol) {
 static_assert(std::is_same_v<decltype(&Onboard::step), const Command& (Onboard::*)(const SensorFrame&)>,
               "Onboard::step must take only this agent's SensorFrame and return its Command");
 
-// SensorFrame has exactly eight data members, of these types, in this order: a structured binding
+// SensorFrame has exactly nine data members, of these types, in this order: a structured binding
 // needs exactly one name per data member, and the deduced return type is only known after the body
 // (with the binding) is instantiated, here inside decltype, so this is all checked at compile time.
 template <typename... Ts>
 struct TypeList {};
 
 template <typename T>
-auto members8(const T& x) {
-  const auto& [a, b, c, d, e, f, g, h] = x;
+auto members9(const T& x) {
+  const auto& [a, b, c, d, e, f, g, h, i] = x;
   return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
                   std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
                   std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
-                  std::remove_cvref_t<decltype(g)>, std::remove_cvref_t<decltype(h)>>{};
+                  std::remove_cvref_t<decltype(g)>, std::remove_cvref_t<decltype(h)>,
+                  std::remove_cvref_t<decltype(i)>>{};
+}
+
+template <typename T>
+auto members10(const T& x) {
+  const auto& [a, b, c, d, e, f, g, h, i, j] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
+                  std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
+                  std::remove_cvref_t<decltype(g)>, std::remove_cvref_t<decltype(h)>,
+                  std::remove_cvref_t<decltype(i)>, std::remove_cvref_t<decltype(j)>>{};
+}
+
+template <typename T>
+auto members7(const T& x) {
+  const auto& [a, b, c, d, e, f, g] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
+                  std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
+                  std::remove_cvref_t<decltype(g)>>{};
 }
 
 template <typename T>
@@ -79,7 +103,7 @@ auto members3(const T& x) {
 }
 
 static_assert(std::is_aggregate_v<SensorFrame>);
-static_assert(std::is_same_v<decltype(members8(std::declval<const SensorFrame&>())),
+static_assert(std::is_same_v<decltype(members10(std::declval<const SensorFrame&>())),
                              TypeList<double,                          // t_s
                                       OwnState,                        // own
                                       bool,                            // neighbors_updated
@@ -87,15 +111,28 @@ static_assert(std::is_same_v<decltype(members8(std::declval<const SensorFrame&>(
                                       bool,                            // obstacles_updated
                                       std::vector<ObstacleCircle>,     // circles
                                       std::vector<ObstacleLine>,       // lines
-                                      std::vector<UvFrame>>>,          // uv
+                                      std::vector<UvFrame>,            // uv
+                                      uvswarm::lidar::LaserScan,       // scan
+                                      uvswarm::flight::FlightSensors>>,  // flight
               "SensorFrame must hold only the agent's own sensor outputs");
+// The flight sensors are the agent's own: time, IMU, AHRS attitude, GNSS fix, range finder.
+static_assert(std::is_same_v<decltype(members7(std::declval<const uvswarm::flight::FlightSensors&>())),
+                             TypeList<double, uvswarm::flight::ImuSample, uvswarm::flight::AttitudeSample, bool,
+                                      uvswarm::flight::GnssSample, bool, uvswarm::flight::RangeSample>>,
+              "the flight sensors are the agent's own IMU, AHRS, GNSS and range finder");
+// A laser scan is the agent's own laser's ranges and their geometry: fresh, t_s, angle_min,
+// angle_increment, range_min, range_max, roll, pitch, ranges.
+static_assert(std::is_same_v<decltype(members9(std::declval<const uvswarm::lidar::LaserScan&>())),
+                             TypeList<bool, double, double, double, double, double, double, double, std::vector<float>>>,
+              "a laser scan is the agent's own laser's ranges");
 static_assert(std::is_same_v<decltype(members4(std::declval<const UvFrame&>())),
                              TypeList<bool, double, uvswarm::uvdar::ImageView, std::vector<uvswarm::uvdar::Point>>>,
               "a UV frame is the agent's own camera image or its detected points");
 
 // The other values crossing the boundary carry only the agent's own data.
 static_assert(std::is_same_v<decltype(members3(std::declval<const OwnState&>())), TypeList<Vec3, Vec3, double>>);
-static_assert(std::is_same_v<decltype(members3(std::declval<const Command&>())), TypeList<Vec3, Vec3, double>>);
+static_assert(std::is_same_v<decltype(members4(std::declval<const Command&>())),
+                             TypeList<Vec3, Vec3, double, uvswarm::flight::MotorVector>>);
 static_assert(std::is_same_v<decltype(members3(std::declval<const NeighborDetection&>())),
                              TypeList<int, Vec3, double>>);
 
@@ -108,8 +145,14 @@ TEST(NoCommunication, SensorFrameHasExactlyTheListedMembers) {
                     .obstacles_updated = true,
                     .circles = {ObstacleCircle{{3, 0, 0}, 0.5}},
                     .lines = {ObstacleLine{{0, 1, 0}, {0, -2, 0}}},
-                    .uv = {UvFrame{.fresh = true, .t_s = 1.49, .image = {}, .points = {{10.0, 20.0, 200}}}}};
+                    .uv = {UvFrame{.fresh = true, .t_s = 1.49, .image = {}, .points = {{10.0, 20.0, 200}}}},
+                    .scan = {.fresh = true, .t_s = 1.45, .angle_min_rad = -kPi, .angle_increment_rad = kPi / 800,
+                             .range_min_m = 0.15, .range_max_m = 14.0, .roll_rad = 0.0, .pitch_rad = 0.0,
+                             .ranges_m = std::vector<float>(1600, 3.0f)},
+                    .flight = {.t_s = 1.5, .imu = {}, .attitude = {}, .gnss_fresh = true, .gnss = {.t_s = 1.5, .p_W = {1, 2, 3}},
+                               .range_fresh = false, .range = {}}};
   EXPECT_EQ(frame.t_s, 1.5);
+  EXPECT_TRUE(frame.flight.gnss_fresh);
   EXPECT_EQ(frame.uv.size(), 1u);
   EXPECT_EQ(frame.neighbors.size(), 1u);
   EXPECT_EQ(frame.circles.size(), 1u);
@@ -118,6 +161,8 @@ TEST(NoCommunication, SensorFrameHasExactlyTheListedMembers) {
   EXPECT_FALSE(frame.neighbors_updated);
   EXPECT_FALSE(frame.obstacles_updated);
   EXPECT_TRUE(frame.neighbors.empty() && frame.circles.empty() && frame.lines.empty());
+  EXPECT_FALSE(frame.scan.fresh);
+  EXPECT_EQ(frame.scan.ranges_m.size(), 1600u);  // Capacity kept: the simulator overwrites it.
   EXPECT_EQ(frame.t_s, 1.5);  // Own state and time are not outputs: kept.
 }
 
@@ -128,9 +173,9 @@ std::string read_text(const std::filesystem::path& p) {
   return ss.str();
 }
 
-TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarAndGeometry) {
+TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry) {
   const std::filesystem::path root{UVSWARM_SOURCE_DIR};
-  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_geometry)`.
+  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_lidar uvswarm_flight uvswarm_geometry)`.
   const std::string cmake = read_text(root / "src" / "CMakeLists.txt");
   const std::regex link_re(R"(target_link_libraries\(\s*uvswarm_agent\s+([^)]*)\))");
   std::smatch m;
@@ -139,9 +184,16 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarAndGeometry) {
   std::vector<std::string> linked;
   for (std::string w; libs >> w;)
     if (w != "PUBLIC" && w != "PRIVATE" && w != "INTERFACE") linked.push_back(w);
-  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_uvdar", "uvswarm_geometry"}));
+  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_uvdar", "uvswarm_lidar", "uvswarm_flight",
+                                              "uvswarm_geometry"}));
+  // lidar links geometry only: the extraction cannot reach the world's obstacles.
+  const std::regex lidar_re(R"(target_link_libraries\(\s*uvswarm_lidar\s+([^)]*)\))");
+  ASSERT_TRUE(std::regex_search(cmake, m, lidar_re)) << "no target_link_libraries(uvswarm_lidar ...)";
+  EXPECT_EQ(m[1].str(), "PUBLIC uvswarm_geometry");
 
-  // The sources: project headers only from agent, swarm, uvdar and geometry.
+  // The sources: project headers only from agent, swarm, uvdar, lidar, flight and geometry; of flight/,
+  // never the truth's dynamics (sensors.hpp is included for the samples it defines, FlightSensors) and
+  // no name of the truth or of a sensor model (those are the simulator's).
   const std::regex include_re(R"(#\s*include\s*"([^"]+)\")");
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "agent")) {
@@ -150,9 +202,13 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarAndGeometry) {
     for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
       const std::string inc = (*it)[1].str();
       const bool allowed = inc.starts_with("uvswarm/agent/") || inc.starts_with("uvswarm/swarm/") ||
-                           inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/geometry/");
+                           inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/lidar/") ||
+                           inc.starts_with("uvswarm/flight/") || inc.starts_with("uvswarm/geometry/");
       EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+      EXPECT_NE(inc, "uvswarm/flight/dynamics.hpp") << entry.path() << ": the dynamics are the simulator's";
     }
+    const std::regex sim_only_re(R"(\b(Dynamics|RigidBodyState|ImuModel|GnssModel|RangeFinderModel|AhrsModel|ImuState|GnssState|AhrsState)\b)");
+    EXPECT_FALSE(std::regex_search(text, sim_only_re)) << entry.path() << " names the truth or a sensor model";
   }
   EXPECT_GE(files, 4);  // neighbor_tracker.{hpp,cpp}, onboard.{hpp,cpp}, sensor_frame.hpp
 
@@ -167,6 +223,34 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarAndGeometry) {
       EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
     }
   }
+
+  // lidar/ (scanner and extraction) includes only itself and geometry.
+  int lidar_files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "lidar")) {
+    ++lidar_files;
+    const std::string text = read_text(entry.path());
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
+      const std::string inc = (*it)[1].str();
+      const bool allowed = inc.starts_with("uvswarm/lidar/") || inc.starts_with("uvswarm/geometry/");
+      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+    }
+  }
+  EXPECT_GE(lidar_files, 5);  // scan.hpp, scanner.{hpp,cpp}, extraction.{hpp,cpp}
+
+  // flight/ includes only itself, geometry, and from world/ the input errors (airframe files) and
+  // random streams (the sensor models' noise, used by the simulator).
+  int flight_files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "flight")) {
+    ++flight_files;
+    const std::string text = read_text(entry.path());
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
+      const std::string inc = (*it)[1].str();
+      const bool allowed = inc.starts_with("uvswarm/flight/") || inc.starts_with("uvswarm/geometry/") ||
+                           inc == "uvswarm/world/yaml_reader.hpp" || inc == "uvswarm/world/random.hpp";
+      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+    }
+  }
+  EXPECT_GE(flight_files, 16);  // airframe, dynamics, sensors, autopilot, so3_controller, mpc, qp, estimator
 }
 
 // =============================================================================================
@@ -436,6 +520,58 @@ TEST(Onboard, DelayedDetectionsArePlacedWithTheOwnStateAtMeasurementTime) {
   const std::vector<swarm::Neighbor> truth{{{4.5, 1, 0}, Vec3::Zero()}};
   // 1e-9: the tracker's finite differences of O(5) m positions over 10 ms leave ~1e-13 m/s.
   expect_near(ob.trace().out.f_b, swarm::boids_force(truth, cfg.model), 1e-9);
+}
+
+// A level 1600-beam scan (RPLiDAR A3 header) of a circle of `radius_m` centred at c_H (exact ranges).
+uvswarm::lidar::LaserScan scan_of_circle(double t_s, const Vec3& c_H, double radius_m) {
+  uvswarm::lidar::LaserScan s;
+  s.fresh = true;
+  s.t_s = t_s;
+  s.angle_min_rad = -kPi;
+  s.angle_increment_rad = 2 * kPi / 1600;
+  s.ranges_m.assign(1600, std::numeric_limits<float>::infinity());
+  for (int k = 0; k < 1600; ++k) {
+    const double a = s.angle_min_rad + k * s.angle_increment_rad;
+    const double proj = c_H.x() * std::cos(a) + c_H.y() * std::sin(a);
+    const double disc = proj * proj - (c_H.squaredNorm() - radius_m * radius_m);
+    if (proj > 0 && disc >= 0) s.ranges_m[k] = static_cast<float>(proj - std::sqrt(disc));
+  }
+  return s;
+}
+
+TEST(Onboard, LidarScansBecomeVirtualParticlesAndGarbageIsHeldThenDropped) {
+  AgentConfig cfg = base_config();
+  cfg.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
+  Onboard ob(cfg);
+  SensorFrame f = frame_at(0.0, OwnState{{0, 0, 3}, {0, 0, 0}, 0.0});
+  f.scan = scan_of_circle(0.0, {2.0, 0.0, 0.0}, 0.3);
+  ob.step(f);
+  EXPECT_EQ(ob.trace().obstacles, 1);
+  EXPECT_LT(ob.trace().out.v_mps.x(), 0.0);  // Pushed away from the trunk ahead.
+  EXPECT_EQ(ob.lidar_counts().circles, 1);
+  // Garbage (all NaN): counted, the last obstacles held for lidar_hold_s (0.5 s), then dropped.
+  f.scan.ranges_m.assign(1600, std::numeric_limits<float>::quiet_NaN());
+  for (int k = 1; k <= 8; ++k) {
+    f.t_s = f.scan.t_s = 0.1 * k;
+    ob.step(f);
+    EXPECT_EQ(ob.trace().obstacles, k <= 5 ? 1 : 0) << "t " << f.t_s;
+  }
+  EXPECT_EQ(ob.lidar_counts().garbage_scans, 8);
+  EXPECT_EQ(ob.lidar_counts().scans, 9);
+}
+
+TEST(Onboard, LidarReturnsOfATrackedNeighborAreNotObstacles) {
+  AgentConfig cfg = base_config();
+  cfg.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
+  Onboard ob(cfg);
+  SensorFrame f = frame_at(0.0, OwnState{{0, 0, 3}, {0, 0, 0}, 0.0});
+  f.neighbors_updated = true;
+  f.neighbors = {NeighborDetection{1, {3.2, 0.3, 0.0}, 0.0}};  // A noisy fix of the UAV at (3, 0).
+  f.scan = scan_of_circle(0.0, {3.0, 0.0, 0.0}, 0.3);          // Its body in the scan.
+  ob.step(f);
+  EXPECT_EQ(ob.trace().obstacles, 0);
+  EXPECT_EQ(ob.trace().neighbors, 1);
+  EXPECT_EQ(ob.lidar_counts().neighbor_groups, 1);
 }
 
 }  // namespace

@@ -202,11 +202,14 @@ TEST(ScenarioErrors, UnknownFidelityNameListsTheChoices) {
 }
 
 TEST(ScenarioErrors, UnimplementedFidelitiesSaySo) {
-  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.obstacles.model=lidar"}); }),
-            "--set perception.obstacles.model=lidar: perception.obstacles.model 'lidar' is not implemented yet "
-            "(issue: lidar); use known");
-  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"flight.model=full"}); }),
-            "--set flight.model=full: flight.model 'full' is not implemented yet (issue: flight stack); use kinematic");
+  EXPECT_EQ(load_scenario(kOpen4, {"perception.obstacles.model=lidar"}).obstacles.model, ObstacleModel::kLidar);
+  const Scenario full = load_scenario(kOpen4, {"flight.model=full"});
+  EXPECT_EQ(full.flight.model, FlightModel::kFull);
+  ASSERT_TRUE(full.swarm.agent.flight != nullptr);
+  EXPECT_EQ(full.swarm.agent.flight->airframe.motor_count, 6);  // f550 by default
+  EXPECT_EQ(load_scenario(kOpen4, {"flight.model=full", "flight.airframe=x500"}).swarm.agent.flight->airframe.motor_count, 4);
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"flight.model=full", "dt=0.02"}); }),
+            "--set flight.model=full: flight.model 'full' runs at 100 Hz: it needs dt = 0.01 (got 0.020000)");
 }
 
 TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {

@@ -104,6 +104,83 @@ TEST(Simulator, UvdarStepLoopDoesNotAllocateOnceWarm) {
   }
 }
 
+TEST(Simulator, LidarLevelIsBitIdenticalAndDoesNotAllocateOnceWarm) {
+  // 40 UAVs (the pool is used) scanning trunks, a wall and each other at 20 Hz.
+  const Scenario s = load_scenario(write_scenario("forty", kForty), {"perception.obstacles.model=lidar"});
+  Simulator one(s, 1), two(s, 2);
+  for (int k = 0; k < 300; ++k) {
+    one.step();
+    two.step();
+  }
+  for (int i = 0; i < s.swarm.count; ++i) {
+    EXPECT_EQ(one.state().p_W[i], two.state().p_W[i]) << "agent " << i;
+    EXPECT_EQ(one.state().v_W[i], two.state().v_W[i]) << "agent " << i;
+  }
+  long scans = 0, groups = 0;
+  for (int i = 0; i < s.swarm.count; ++i) {
+    scans += one.onboard(i).lidar_counts().scans;
+    groups += one.onboard(i).lidar_counts().neighbor_groups;
+  }
+  EXPECT_EQ(scans, 40L * 60);  // 20 Hz over 3 s
+  EXPECT_GT(groups, 0);        // They saw each other in their scans, and knew who it was.
+  const long before = g_allocations.load();
+  for (int k = 0; k < 300; ++k) two.step();
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Simulator, FullFlightIsBitIdenticalAndDoesNotAllocateOnceWarm) {
+  // 40 UAVs (the pool is used) with the whole flight stack: take-off, then swarming.
+  const Scenario s = load_scenario(write_scenario("forty", kForty), {"flight.model=full"});
+  Simulator one(s, 1), two(s, 2);
+  for (int k = 0; k < 1000; ++k) {
+    one.step();
+    two.step();
+  }
+  for (int i = 0; i < s.swarm.count; ++i) {
+    EXPECT_EQ(one.state().p_W[i], two.state().p_W[i]) << "agent " << i;
+    EXPECT_EQ(one.state().v_W[i], two.state().v_W[i]) << "agent " << i;
+    EXPECT_EQ(one.state().yaw_rad[i], two.state().yaw_rad[i]) << "agent " << i;
+    EXPECT_EQ(one.flight_sim()->body(i).R_WB, two.flight_sim()->body(i).R_WB) << "agent " << i;
+    // Airborne and swarming after 10 s; the sim never put the truth in the frame's own state.
+    EXPECT_EQ(one.onboard(i).flight_stack()->phase(), agent::FlightPhase::kSwarm) << "agent " << i;
+    EXPECT_EQ(one.sensor_frame(i).own.p_W, Vec3::Zero()) << "agent " << i;
+  }
+  const long before = g_allocations.load();
+  for (int k = 0; k < 300; ++k) two.step();
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+TEST(Simulator, FullFlightTakesOffReachesTheGoalAndLands) {
+  const char* two_uavs = R"(
+name: hop
+duration: 60
+swarm:
+  count: 2
+  start: {positions: [[0, -2, 4], [0, 2, 5]]}
+  goal: [15, 0, 5]
+perception:
+  neighbors: {model: noisy, sigma_r: 0.3, sigma_azimuth: 0.05}
+flight: {model: full}
+)";
+  const Scenario s = load_scenario(write_scenario("hop", two_uavs), {});
+  Simulator sim(s, 1);
+  // Resting on the ground below the start positions.
+  EXPECT_EQ(sim.state().p_W[0], Vec3(0, -2, 0));
+  EXPECT_EQ(sim.state().p_W[1], Vec3(0, 2, 0));
+  const RunSummary r = sim.run();
+  EXPECT_EQ(r.collisions_uav_uav, 0);
+  EXPECT_EQ(r.goal_reached_fraction, 1.0);
+  EXPECT_EQ(r.flight.took_off, 2);
+  EXPECT_EQ(r.flight.landed, 2);
+  EXPECT_LT(r.flight.estimator_bias_corrected_rmse_m, 0.2);
+  EXPECT_GT(r.flight.mpc_solves, 0);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(sim.onboard(i).flight_stack()->phase(), agent::FlightPhase::kLanded);
+    EXPECT_TRUE(sim.flight_sim()->body(i).on_ground) << "agent " << i;
+    EXPECT_LT((sim.state().p_W[i].head<2>() - s.swarm.goals_W[0].head<2>()).norm(), s.swarm.goal_radius_m + 6.0);
+  }
+}
+
 TEST(Simulator, CountsAHeadOnCollisionOnce) {
   // Two UAVs driven at each other by their goals with no separation at all.
   const Scenario s = load_scenario(write_scenario("headon", R"(

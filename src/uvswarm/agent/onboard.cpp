@@ -18,7 +18,14 @@ Onboard::Onboard(AgentConfig config)
     pipeline_ = std::make_unique<uvdar::Pipeline>(*config_.uvdar);
     filter_.reserve(64);
   }
+  if (config_.lidar) {
+    extractor_ = std::make_unique<lidar::Extractor>(*config_.lidar);
+    neighbors_scan_H_.reserve(64);
+    circles_.reserve(256);
+    lines_.reserve(128);
+  }
   UVSWARM_CHECK(config_.model.rate_hz > 0.0 && config_.base_rate_hz > 0.0, "positive rates");
+  if (config_.flight) flight_ = std::make_unique<FlightStack>(*config_.flight, config_.takeoff_altitude_m);
   const auto n = static_cast<std::size_t>(std::ceil(config_.own_history_s * config_.base_rate_hz)) + 2;
   history_t_s_.assign(n, -1e300);
   history_.assign(n, OwnState{});
@@ -42,9 +49,11 @@ const OwnState& Onboard::own_at(double t_s) const {
 }
 
 const Command& Onboard::step(const SensorFrame& frame) {
+  // Our own state: the sample, or at the full flight level the estimator's output.
+  own_ = flight_ ? flight_->estimate(frame.flight) : frame.own;
   // Remember our own state, to place detections that arrive with latency.
   history_t_s_[history_next_] = frame.t_s;
-  history_[history_next_] = frame.own;
+  history_[history_next_] = own_;
   history_next_ = (history_next_ + 1) % history_.size();
   history_size_ = std::min(history_size_ + 1, history_.size());
 
@@ -73,33 +82,91 @@ const Command& Onboard::step(const SensorFrame& frame) {
     for (const NeighborDetection& det : frame.neighbors) tracker_.update(det, own_at(det.t_s));
   }
   tracker_.prune(frame.t_s);
-  if (frame.obstacles_updated) {
+  if (extractor_) {
+    if (frame.scan.fresh) extract_obstacles(frame);
+  } else if (frame.obstacles_updated) {
     circles_.assign(frame.circles.begin(), frame.circles.end());
     lines_.assign(frame.lines.begin(), frame.lines.end());
   }
 
-  // The model runs at its own rate lambda.
-  if (frame.t_s + 1e-9 >= next_model_t_s_) {
+  // The model runs at its own rate lambda (at the full flight level: once airborne).
+  bool model_ran = false;
+  if (frame.t_s + 1e-9 >= next_model_t_s_ && (!flight_ || flight_->swarming())) {
     run_model(frame);
+    model_ran = true;
     const double period = 1.0 / config_.model.rate_hz;
     next_model_t_s_ = next_model_t_s_ < 0.0 ? frame.t_s + period : next_model_t_s_ + period;
     if (next_model_t_s_ <= frame.t_s) next_model_t_s_ = frame.t_s + period;
   }
+  if (flight_) {
+    // Land once the final goal was reached and dwelt at (the UAVs behind get there meanwhile).
+    if (final_reached_ && goal_entered_t_s_ >= 0.0 && frame.t_s - goal_entered_t_s_ >= config_.goal_dwell_s)
+      flight_->request_landing(frame.t_s);
+    flight_->control(frame.t_s, command_, model_ran, command_.throttle);
+  }
   return command_;
 }
 
+void Onboard::extract_obstacles(const SensorFrame& frame) {
+  // Our neighbor estimates at the scan's time, in H: their returns are not obstacles.
+  const OwnState& own = own_;
+  neighbors_scan_H_.clear();
+  auto add = [&](const Vec3& p_W, const Vec3& v_W, double t_s, double coast_s) {
+    const Vec3 p_now_W = p_W + v_W * std::clamp(frame.scan.t_s - t_s, 0.0, coast_s);
+    neighbors_scan_H_.push_back(unrotate_yaw(own.yaw_rad, p_now_W - own.p_W));
+  };
+  if (pipeline_) {
+    for (const uvdar::NeighborTrack& t : filter_.tracks())
+      if (filter_.is_confirmed(t)) add(t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
+  } else {
+    for (const Track& t : tracker_.tracks()) add(t.p_W, t.v_W, t.t_s, 1.0);
+  }
+  // Height above the ground: the odometry's z (the ground is z = 0 of W at this level).
+  const lidar::ScanStats& st = extractor_->extract(frame.scan, own.p_W.z(), neighbors_scan_H_);
+  ++lidar_counts_.scans;
+  lidar_counts_.invalid_returns += st.nan + st.too_close + st.out_of_range;
+  lidar_counts_.neighbor_groups += st.neighbor_groups;
+  if (st.garbage) {
+    // Unusable: hold the previous obstacles a little, then forget them.
+    ++lidar_counts_.garbage_scans;
+    if (frame.scan.t_s - lidar_good_t_s_ > config_.lidar_hold_s) {
+      circles_.clear();
+      lines_.clear();
+    }
+    return;
+  }
+  lidar_good_t_s_ = frame.scan.t_s;
+  circles_.clear();
+  lines_.clear();
+  for (const lidar::ExtractedCircle& c : extractor_->circles()) circles_.push_back({c.c_H, c.radius_m});
+  // A segment becomes a line through its point nearest to us, with the normal from that point toward
+  // us, as the known level reports walls: beyond a segment's end the line turns about the end point,
+  // so a UAV past a wall's end is not held back by the wall's infinite extension (eqs. (12)-(13)).
+  for (const lidar::ExtractedSegment& l : extractor_->segments()) {
+    const double d = l.p_nearest_H.norm();
+    lines_.push_back({d > 1e-9 ? Vec3(-l.p_nearest_H / d) : l.n_H, l.p_nearest_H});
+  }
+  lidar_counts_.circles += static_cast<long>(circles_.size());
+  lidar_counts_.lines += static_cast<long>(lines_.size());
+}
+
 void Onboard::run_model(const SensorFrame& frame) {
-  const OwnState& own = frame.own;
+  const OwnState& own = own_;
   const Vec3 v_i_H = unrotate_yaw(own.yaw_rad, own.v_W);
 
-  // Neighbors: tracks predicted to now, expressed in our heading frame.
+  // Neighbors: tracks predicted to now, expressed in our heading frame. While landing (full flight
+  // level) they count at our own height, so the model spreads the UAVs apart horizontally before
+  // they touch down next to each other.
+  const bool landing = flight_ && flight_->landing();
   neighbors_.clear();
   auto add_neighbor = [&](const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s) {
     const Vec3 p_now_W = p_W + v_track_W * std::min(frame.t_s - t_s, coast_s);
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
                          ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
                          : v_track_W;
-    neighbors_.push_back({unrotate_yaw(own.yaw_rad, p_now_W - own.p_W), unrotate_yaw(own.yaw_rad, v_W)});
+    Vec3 x_H = unrotate_yaw(own.yaw_rad, p_now_W - own.p_W);
+    if (landing) x_H.z() = 0.0;
+    neighbors_.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W)});
   };
   if (pipeline_) {
     for (const uvdar::NeighborTrack& t : filter_.tracks())
@@ -113,7 +180,13 @@ void Onboard::run_model(const SensorFrame& frame) {
   // Obstacles are inflated by our own radius (the model's UAVs are points). Nearer than that, the
   // particle is held kMinClearance_m away so it still pushes us out along the right direction.
   constexpr double kMinClearance_m = 0.05;
-  const double margin = config_.obstacle_margin_m;
+  double margin = config_.obstacle_margin_m;
+  if (flight_) {
+    // Full flight: obstacles also inflated by the tracker's horizontal braking distance at our speed,
+    // factor x v²/(2 a_max) (docs/flight.md, "Integration").
+    const double v2 = own.v_W.head<2>().squaredNorm();
+    margin += config_.flight->braking_margin_factor * v2 / (2.0 * config_.flight->constraints.horizontal.a_max);
+  }
   for (const ObstacleCircle& c : circles_) {
     const double dist = c.c_H.norm();
     if (dist <= 1e-9) continue;
@@ -129,8 +202,10 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Goal sequence: advance when the current goal is within the goal radius.
   const auto& goals = config_.goals_W;
+  // While landing (full flight level) the model only keeps us apart: no goal.
+  const bool has_goal = !goals.empty() && !landing;
   Vec3 goal_H = Vec3::Zero();
-  if (!goals.empty()) {
+  if (has_goal) {
     if ((goals[goal_index_] - own.p_W).norm() <= config_.goal_radius_m) {
       if (goal_entered_t_s_ < 0.0) goal_entered_t_s_ = frame.t_s;
       if (goal_index_ + 1 == static_cast<int>(goals.size())) {
@@ -156,14 +231,14 @@ void Onboard::run_model(const SensorFrame& frame) {
     }
   centroid_H /= group;
   circulation_sign_ =
-      swarm::circulation_side(circulation_sign_, particles_, goal_H - centroid_H, !goals.empty(), config_.model);
-  trace_.out = swarm::step(neighbors_, particles_, goal_H, !goals.empty(), config_.model, circulation_sign_);
+      swarm::circulation_side(circulation_sign_, particles_, goal_H - centroid_H, has_goal, config_.model);
+  trace_.out = swarm::step(neighbors_, particles_, goal_H, has_goal, config_.model, circulation_sign_);
   trace_.neighbors = static_cast<int>(neighbors_.size());
   trace_.obstacles = static_cast<int>(particles_.size());
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
   command_.v_ref_W = rotate_yaw(own.yaw_rad, trace_.out.v_mps);
-  if (config_.altitude_band_m > 0.0 && !goals.empty()) {
+  if (config_.altitude_band_m > 0.0 && has_goal) {
     // Outside the band, no vertical velocity away from it; near its edge, slow down toward it.
     const double dz = own.p_W.z() - goals[goal_index_].z();
     const double room_up = config_.altitude_band_m - dz, room_down = config_.altitude_band_m + dz;

@@ -1,8 +1,10 @@
 // One UAV's whole onboard software: direct localization -> neighbor tracks, obstacle
-// perception -> virtual particles, the swarming model, goal navigation -> flight command.
+// perception -> virtual particles, the swarming model, goal navigation -> flight command (at the
+// full flight level: own-state estimation first, and the flight stack down to motor throttles).
 //
 // The boundary of the no-communication invariant (DESIGN §2): `step` takes this agent's own
-// SensorFrame and returns its own Command. This target links geometry, swarm and uvdar only; it cannot
+// SensorFrame and returns its own Command. This target links geometry, swarm, uvdar, lidar and flight
+// only (of flight, never the truth's dynamics or the sensor models); it cannot
 // see the simulator, the world's truth or another agent (tests/agent/onboard_test.cpp checks it).
 #pragma once
 
@@ -10,8 +12,10 @@
 #include <optional>
 #include <vector>
 
+#include "uvswarm/agent/flight_stack.hpp"
 #include "uvswarm/agent/neighbor_tracker.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
+#include "uvswarm/lidar/extraction.hpp"
 #include "uvswarm/swarm/model.hpp"
 #include "uvswarm/uvdar/neighbor_filter.hpp"
 #include "uvswarm/uvdar/pipeline.hpp"
@@ -46,6 +50,29 @@ struct AgentConfig {
   /// where it was last believed to be (until the filter's timeout drops it), s (>= 0): a neighbor
   /// hidden by a trunk or the own propellers stays an obstacle without drifting away on a noisy velocity.
   double uvdar_coast_s = 0.5;
+  /// 2D laser onboard (the lidar obstacle level): every fresh SensorFrame::scan goes through this
+  /// extraction, and its circles and segments are the obstacles (SensorFrame::circles/lines unused).
+  /// Shared and immutable, like `uvdar`.
+  std::shared_ptr<const lidar::ExtractorParams> lidar;
+  /// A garbage scan (lidar::ScanStats::garbage) keeps the previous scan's obstacles for at most this
+  /// long, then they are dropped, s (>= 0).
+  double lidar_hold_s = 0.5;
+  /// The full flight level: SensorFrame::flight goes through this agent's estimator (its estimate is the
+  /// own state; SensorFrame::own is unused), the model's command through the MPC, SO(3) and autopilot
+  /// to Command::throttle; take-off first, landing after the final goal (agent/flight_stack.hpp).
+  /// Shared and immutable, like `uvdar`. Null: the kinematic level.
+  std::shared_ptr<const FlightStackConfig> flight;
+  double takeoff_altitude_m = 5.0;  ///< Full flight: the height to climb to before swarming (the start altitude), m.
+};
+
+/// What the onboard extraction saw over the run (the lidar level).
+struct LidarCounts {
+  long scans = 0;            ///< Scans extracted.
+  long garbage_scans = 0;    ///< Of which unusable (warnings: all NaN, all out of range, a bad header...).
+  long invalid_returns = 0;  ///< NaN, too-close and out-of-range beams, summed over the scans.
+  long neighbor_groups = 0;  ///< Point groups dropped as tracked neighbors.
+  long circles = 0;          ///< Circles output, summed over the scans.
+  long lines = 0;            ///< Lines output, summed over the scans.
 };
 
 /// Introspection of the last model step (for recording and figures; not used by the loop).
@@ -72,10 +99,18 @@ class Onboard {
   /// The UVDAR pipeline and its neighbor filter (null / empty without UVDAR).
   const uvdar::Pipeline* uvdar_pipeline() const { return pipeline_.get(); }
   const uvdar::NeighborFilter& uvdar_filter() const { return filter_; }
+  /// The laser extraction (null without lidar) and its counts.
+  const lidar::Extractor* lidar_extractor() const { return extractor_.get(); }
+  const LidarCounts& lidar_counts() const { return lidar_counts_; }
+  /// The flight stack (null at the kinematic level).
+  const FlightStack* flight_stack() const { return flight_.get(); }
+  /// The own state the last step used (the estimate at the full flight level).
+  const OwnState& own() const { return own_; }
 
  private:
   const OwnState& own_at(double t_s) const;
   void run_model(const SensorFrame& frame);
+  void extract_obstacles(const SensorFrame& frame);
 
   AgentConfig config_;
   NeighborTracker tracker_;
@@ -87,6 +122,10 @@ class Onboard {
   std::size_t history_next_ = 0, history_size_ = 0;
   std::vector<ObstacleCircle> circles_;   // Last obstacle perception output.
   std::vector<ObstacleLine> lines_;
+  std::unique_ptr<lidar::Extractor> extractor_;
+  LidarCounts lidar_counts_;
+  std::vector<Vec3> neighbors_scan_H_;   // Scratch: neighbor estimates at the scan's time, in H.
+  double lidar_good_t_s_ = -1e300;       // Time of the last usable scan.
   std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
@@ -96,6 +135,8 @@ class Onboard {
   bool final_reached_ = false;
   Command command_;
   ModelTrace trace_;
+  std::unique_ptr<FlightStack> flight_;  // Full flight level.
+  OwnState own_;                         // This tick's own state (frame.own, or the estimate).
 };
 
 }  // namespace uvswarm::agent

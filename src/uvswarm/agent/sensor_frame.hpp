@@ -5,7 +5,9 @@
 
 #include <vector>
 
+#include "uvswarm/flight/sensors.hpp"
 #include "uvswarm/geometry/types.hpp"
+#include "uvswarm/lidar/scan.hpp"
 #include "uvswarm/uvdar/detector.hpp"
 
 namespace uvswarm::agent {
@@ -57,6 +59,10 @@ struct SensorFrame {
   std::vector<ObstacleCircle> circles;       ///< Circles (valid when obstacles_updated).
   std::vector<ObstacleLine> lines;           ///< Lines (valid when obstacles_updated).
   std::vector<UvFrame> uv;                   ///< One slot per UV camera (empty without UVDAR).
+  lidar::LaserScan scan;                     ///< The 2D laser's latest revolution (the lidar level; fresh when new).
+  /// The flight controller's own sensors (the full flight level: IMU, AHRS every tick, GNSS at 10 Hz,
+  /// range finder). At that level `own` is not filled: the onboard estimator makes the own state.
+  flight::FlightSensors flight;
 
   void clear_outputs() {
     neighbors_updated = obstacles_updated = false;
@@ -64,6 +70,7 @@ struct SensorFrame {
     circles.clear();
     lines.clear();
     for (auto& f : uv) f.fresh = false;
+    scan.fresh = false;
   }
 };
 
@@ -72,6 +79,7 @@ struct Command {
   Vec3 v_ref_W = Vec3::Zero();  ///< Desired velocity (the swarming velocity v_i in W), m/s.
   Vec3 p_ref_W = Vec3::Zero();  ///< Position reference r_k = r_{k-1} + r_d (figure 5), in W, m.
   double yaw_ref_rad = 0.0;     ///< Desired heading, rad.
+  flight::MotorVector throttle; ///< Motor commands in [0, 1], one per motor (the full flight level; empty otherwise).
 };
 
 }  // namespace uvswarm::agent

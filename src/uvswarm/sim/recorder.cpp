@@ -98,10 +98,31 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                 {"repulsion_profile", swarm::to_string(m.repulsion_profile)},
                 {"obstacle_aggregation", swarm::to_string(m.obstacle_aggregation)}};
   j["numerical_warnings"] = r.numerical_warnings;
+  if (s.flight.model == FlightModel::kFull) {
+    const FlightSummary& f = r.flight;
+    j["flight_stack"] = {{"airframe", s.flight.airframe.name}, {"constraints", s.flight.constraints},
+                         {"range_finder", s.flight.range_finder}, {"rate_hz", 1.0 / s.dt_s},
+                         {"took_off", f.took_off}, {"takeoff_time_max_s", f.takeoff_time_max_s},
+                         {"land", s.flight.land}, {"landed", f.landed},
+                         {"estimator_rmse_m", f.estimator_rmse_m},
+                         {"estimator_horizontal_rmse_m", f.estimator_horizontal_rmse_m},
+                         {"estimator_vertical_rmse_m", f.estimator_vertical_rmse_m},
+                         {"estimator_velocity_rmse_mps", f.estimator_velocity_rmse_mps},
+                         {"estimator_bias_corrected_rmse_m", f.estimator_bias_corrected_rmse_m},
+                         {"mpc_solves", f.mpc_solves}, {"mpc_mean_iterations", f.mpc_mean_iterations},
+                         {"mpc_max_iterations", f.mpc_max_iterations}, {"mpc_inexact", f.mpc_inexact},
+                         {"mpc_failures", f.mpc_failures}, {"mpc_softened", f.mpc_softened}};
+  }
   if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints)
     j["uvdar"] = {{"cameras", s.neighbors.uvdar.cameras}, {"blink", uvdar::to_string(s.neighbors.uvdar.blink)},
                   {"frames", r.uv_frames}, {"frames_lost", r.uv_frames_lost}, {"frames_with_sun", r.uv_frames_with_sun},
                   {"altitude_band_m", s.swarm.agent.altitude_band_m}};
+  if (s.obstacles.model == ObstacleModel::kLidar)
+    j["lidar"] = {{"beams", s.obstacles.lidar.scanner.beams}, {"scans", r.lidar.scans},
+                  {"scan_warnings", r.lidar.garbage_scans}, {"injected_garbage", r.lidar_injected_garbage},
+                  {"invalid_returns", r.lidar.invalid_returns}, {"neighbor_groups", r.lidar.neighbor_groups},
+                  {"circles_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.circles) / r.lidar.scans : 0.0},
+                  {"lines_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.lines) / r.lidar.scans : 0.0}};
   return j;
 }
 

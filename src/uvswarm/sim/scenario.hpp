@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/flight/airframe.hpp"
+#include "uvswarm/lidar/scanner.hpp"
 #include "uvswarm/uvdar/blink.hpp"
 #include "uvswarm/uvdar/led_layout.hpp"
 #include "uvswarm/world/world.hpp"
@@ -60,10 +62,20 @@ struct NeighborPerception {
   UvdarSettings uvdar;               ///< uvdar-points and uvdar levels.
 };
 
+/// The simulated 2D laser of the lidar obstacle level (docs/lidar.md, docs/scenarios.md).
+struct LidarSettings {
+  lidar::ScannerParams scanner;        ///< Beams, range limits (range_max_m = ObstaclePerception::range_m), noise, dropout.
+  double body_radius_m = 0.3;          ///< Other UAVs' bodies as the laser sees them: cylinder radius, m (> 0).
+  double body_height_m = 0.25;         ///< ... and height, centred on the UAV's position, m (> 0).
+  double garbage = 0.0;                ///< Fault injection: probability that a scan is all NaN, [0, 1].
+  lidar::ExtractorParams extraction;   ///< The onboard extraction (copied into AgentConfig::lidar).
+};
+
 struct ObstaclePerception {
   ObstacleModel model = ObstacleModel::kKnown;
   double rate_hz = 20.0;    ///< Output rate (the laser's), Hz (> 0).
-  double range_m = 14.0;    ///< Obstacles whose surface is nearer than this are perceived, m (> 0).
+  double range_m = 14.0;    ///< Obstacles whose surface is nearer than this are perceived (lidar: the laser's maximum range), m (> 0).
+  LidarSettings lidar;      ///< The lidar level's scanner.
 };
 
 struct FlightParams {
@@ -71,6 +83,14 @@ struct FlightParams {
   double max_speed_mps = 4.0;          ///< Vehicle speed limit, m/s (> 0).
   double max_accel_mps2 = 3.0;         ///< Vehicle acceleration limit, m/s^2 (> 0).
   double time_constant_s = 0.3;        ///< Velocity tracking time constant, s (> 0).
+  // The full level (docs/flight.md, "Integration"):
+  std::string airframe_name = "f550";  ///< "f550", "x500" or an airframe file.
+  flight::AirframeParams airframe = flight::f550();  ///< Loaded from airframe_name.
+  std::string constraints = "medium";  ///< The MPC's constraint set: "slow", "medium", "fast".
+  bool range_finder = true;            ///< The UAVs carry a height range finder (else z from GNSS).
+  bool land = true;                    ///< Land after the final goal was reached and dwelt at.
+  double trajectory_lead_s = 0.7;      ///< The MPC's reference follows the model's velocity this long, s (agent/flight_stack.hpp).
+  double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/flight_stack.hpp).
 };
 
 /// Start of the swarm: explicit positions, or a random region with a minimum spacing.

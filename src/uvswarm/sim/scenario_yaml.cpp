@@ -200,6 +200,26 @@ void read_uvdar(MapReader& u, Scenario& s) {
   u.finish();
 }
 
+// perception.obstacles.lidar: the laser (sim) and the onboard extraction's main parameters.
+void read_lidar(MapReader& l, Scenario& s) {
+  LidarSettings& c = s.obstacles.lidar;
+  c.scanner.beams = l.integer("beams", c.scanner.beams, 8, 100000);
+  c.scanner.range_min_m = l.number("min_range", c.scanner.range_min_m, 0.0, kInf);
+  c.scanner.sigma_m = l.number("sigma", c.scanner.sigma_m, 0.0, 1.0);
+  c.scanner.dropout = l.number("dropout", c.scanner.dropout, 0.0, 1.0);
+  c.body_radius_m = l.number("body_radius", c.body_radius_m, 0.0, 10.0, kExclusive);
+  c.body_height_m = l.number("body_height", c.body_height_m, 0.0, 10.0, kExclusive);
+  c.garbage = l.number("garbage", c.garbage, 0.0, 1.0);
+  lidar::ExtractorParams& e = c.extraction;
+  e.circle_max_radius_m = l.number("circle_max_radius", e.circle_max_radius_m, 0.0, 10.0, kExclusive);
+  const std::string method = l.choice("circle_method", "fit", {"fit", "chord"});
+  e.circle_method = method == "fit" ? lidar::CircleMethod::kFit : lidar::CircleMethod::kChord;
+  e.neighbor_gate_m = l.number("neighbor_gate", e.neighbor_gate_m, 0.0, 10.0);
+  e.ground_clearance_m = l.number("ground_clearance", e.ground_clearance_m, 0.0, 10.0);
+  e.reserve_beams = c.scanner.beams;
+  l.finish();
+}
+
 void read_perception(std::optional<MapReader> r, Scenario& s) {
   NeighborPerception& n = s.neighbors;
   n.rate_hz = s.swarm.agent.model.rate_hz;
@@ -233,10 +253,13 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
   }
   if (auto ob = r->map("obstacles")) {
     const std::string m = ob->choice("model", "known", {"known", "lidar"});
-    if (m == "lidar") ob->fail("model", "perception.obstacles.model 'lidar' is not implemented yet (issue: lidar); use known");
-    s.obstacles.model = ObstacleModel::kKnown;
+    s.obstacles.model = m == "lidar" ? ObstacleModel::kLidar : ObstacleModel::kKnown;
     s.obstacles.rate_hz = ob->number("rate", s.obstacles.rate_hz, 0.0, 1.0 / s.dt_s, kExclusive);
     s.obstacles.range_m = ob->number("range", s.obstacles.range_m, 0.0, kInf, kExclusive);
+    if (auto l = ob->map("lidar")) read_lidar(*l, s);
+    if (s.obstacles.range_m <= s.obstacles.lidar.scanner.range_min_m)
+      ob->fail("range", "perception.obstacles.range must exceed perception.obstacles.lidar.min_range (" +
+                            std::to_string(s.obstacles.lidar.scanner.range_min_m) + " m)");
     ob->finish();
   }
   r->finish();
@@ -245,7 +268,22 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
 void read_flight(std::optional<MapReader> r, Scenario& s) {
   if (!r) return;
   const std::string m = r->choice("model", "kinematic", {"kinematic", "full"});
-  if (m == "full") r->fail("model", "flight.model 'full' is not implemented yet (issue: flight stack); use kinematic");
+  s.flight.model = m == "full" ? FlightModel::kFull : FlightModel::kKinematic;
+  if (s.flight.model == FlightModel::kFull && std::abs(s.dt_s - 0.01) > 1e-12)
+    r->fail("model", "flight.model 'full' runs at 100 Hz: it needs dt = 0.01 (got " + std::to_string(s.dt_s) + ")");
+  s.flight.airframe_name = r->text("airframe", s.flight.airframe_name);
+  s.flight.constraints = r->choice("constraints", s.flight.constraints, {"slow", "medium", "fast"});
+  s.flight.range_finder = r->boolean("range_finder", s.flight.range_finder);
+  s.flight.land = r->boolean("land", s.flight.land);
+  s.flight.trajectory_lead_s = r->number("trajectory_lead", s.flight.trajectory_lead_s, 0.0, 10.0, kExclusive);
+  s.flight.braking_margin = r->number("braking_margin", s.flight.braking_margin, 0.0, 10.0);
+  if (s.flight.model == FlightModel::kFull) {
+    try {
+      s.flight.airframe = flight::airframe_by_name(s.flight.airframe_name);
+    } catch (const world::InputError& e) {
+      r->fail("airframe", e.what());
+    }
+  }
   s.flight.max_speed_mps = r->number("max_speed", s.flight.max_speed_mps, 0.0, kInf, kExclusive);
   s.flight.max_accel_mps2 = r->number("max_accel", s.flight.max_accel_mps2, 0.0, kInf, kExclusive);
   s.flight.time_constant_s = r->number("time_constant", s.flight.time_constant_s, 0.0, kInf, kExclusive);
@@ -356,6 +394,24 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (s.swarm.agent.altitude_band_m < 0.0) s.swarm.agent.altitude_band_m = kUvdarAltitudeBand_m;
     s.swarm.agent.own_history_s = std::max(s.swarm.agent.own_history_s, 1.0);
   }
+
+  if (s.flight.model == FlightModel::kFull) {
+    auto fc = std::make_shared<agent::FlightStackConfig>();
+    fc->airframe = s.flight.airframe;
+    fc->constraints = s.flight.constraints == "slow"   ? flight::ConstraintSet::slow()
+                      : s.flight.constraints == "fast" ? flight::ConstraintSet::fast()
+                                                       : flight::ConstraintSet::medium();
+    fc->estimator.altitude_from_range = s.flight.range_finder;
+    fc->dt_s = s.dt_s;
+    fc->model_period_s = 1.0 / s.swarm.agent.model.rate_hz;
+    fc->land = s.flight.land;
+    fc->trajectory_lead_s = s.flight.trajectory_lead_s;
+    fc->braking_margin_factor = s.flight.braking_margin;
+    s.swarm.agent.flight = std::move(fc);
+  }
+
+  if (s.obstacles.model == ObstacleModel::kLidar)
+    s.swarm.agent.lidar = std::make_shared<const lidar::ExtractorParams>(s.obstacles.lidar.extraction);
 
   if (forest) {
     const double start_r = std::max(st.region_radii_m.x(), st.region_radii_m.y());

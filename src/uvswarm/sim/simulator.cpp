@@ -37,7 +37,19 @@ Simulator::Simulator(const Scenario& sc, int threads)
   state_.v_W.assign(n, Vec3::Zero());
   state_.yaw_rad.assign(n, sc.swarm.start.yaw_rad);
   agents_.reserve(n);
-  for (int i = 0; i < n; ++i) agents_.emplace_back(sc.swarm.agent);
+  if (sc.flight.model == FlightModel::kFull) {
+    // Every UAV rests on the ground below its start position and climbs to its start altitude.
+    flight_ = std::make_unique<FlightSim>(sc);
+    for (int i = 0; i < n; ++i) {
+      agent::AgentConfig c = sc.swarm.agent;
+      c.takeoff_altitude_m = sc.swarm.start.positions_W[i].z();
+      agents_.emplace_back(std::move(c));
+      state_.p_W[i] = flight_->body(i).p_W;
+    }
+    estimate_error_.assign(n, {});
+  } else {
+    for (int i = 0; i < n; ++i) agents_.emplace_back(sc.swarm.agent);
+  }
   frames_.resize(n);
   for (auto& f : frames_) {
     f.neighbors.reserve(64);
@@ -59,6 +71,10 @@ Simulator::Simulator(const Scenario& sc, int threads)
     uv_ = std::make_unique<UvSensorSim>(sc, *uv_obstacles_);
     for (auto& f : frames_) f.uv.resize(static_cast<std::size_t>(uv_->cameras()));
   }
+  if (sc.obstacles.model == ObstacleModel::kLidar) {
+    lidar_ = std::make_unique<LidarSensorSim>(sc, obstacles_);
+    for (auto& f : frames_) lidar_->init_frame(f);
+  }
   summary_.min_uav_distance_m = std::numeric_limits<double>::infinity();
   summary_.min_obstacle_distance_m = std::numeric_limits<double>::infinity();
   summary_.lattice_spacing_m = lattice_spacing_m_;
@@ -70,10 +86,15 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
     agent::SensorFrame& frame = frames_[i];
     frame.clear_outputs();
     frame.t_s = t;
-    // Ideal self-localization at the kinematic level.
-    frame.own.p_W = state_.p_W[i];
-    frame.own.v_W = state_.v_W[i];
-    frame.own.yaw_rad = state_.yaw_rad[i];
+    if (flight_) {
+      // Full flight: the flight controller's sensors; the onboard estimator makes the own state.
+      flight_->sense(i, state_.tick, t, frame.flight);
+    } else {
+      // Ideal self-localization at the kinematic level.
+      frame.own.p_W = state_.p_W[i];
+      frame.own.v_W = state_.v_W[i];
+      frame.own.yaw_rad = state_.yaw_rad[i];
+    }
 
     if (uv_) {
       const UvTruth truth{t, &state_.p_W, &state_.v_W, &state_.yaw_rad};
@@ -96,7 +117,9 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
       q.erase(q.begin(), q.begin() + static_cast<long>(k));
       frame.neighbors_updated = true;
     }
-    if (obstacle_tick) {
+    if (obstacle_tick && lidar_) {
+      lidar_->sense(i, t, state_.p_W, state_.yaw_rad, lidar_grid_, frame);
+    } else if (obstacle_tick) {
       synthesize_obstacles(sc_.obstacles, obstacles_, state_.p_W[i], state_.yaw_rad[i], sc_.swarm.body_radius_m, frame);
       frame.obstacles_updated = true;
     }
@@ -108,7 +131,28 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
       cmd.v_ref_W.setZero();
       cmd.yaw_ref_rad = state_.yaw_rad[i];
     }
+    if (flight_ && !cmd.throttle.allFinite()) {
+      // The same fault in the flight stack: hold the hover throttle, and count it.
+      ++nonfinite_[i];
+      cmd.throttle.setConstant(sc_.flight.airframe.motor_count, flight::Airframe(sc_.flight.airframe).hover_throttle());
+    }
     commands_[i] = cmd;
+    if (flight_) {
+      // The estimate this command was made from, against the truth at the same time.
+      const flight::FlightEstimate& e = agents_[i].flight_stack()->flight_estimate();
+      if (e.valid) {
+        EstimateError& err = estimate_error_[i];
+        const Vec3 dp = e.p_W - state_.p_W[i];
+        err.p2 += dp.squaredNorm();
+        err.h2 += dp.head<2>().squaredNorm();
+        err.z2 += dp.z() * dp.z();
+        err.v2 += (e.v_W - state_.v_W[i]).squaredNorm();
+        Vec3 bias = flight_->gnss_state(i).bias_W;
+        if (sc_.flight.range_finder) bias.z() = 0.0;
+        err.c2 += (dp - bias).squaredNorm();
+        ++err.n;
+      }
+    }
   }
 }
 
@@ -116,6 +160,13 @@ void Simulator::fly(int begin, int end) {
   // Kinematic flight: first-order velocity tracking with acceleration and speed limits.
   const FlightParams& f = sc_.flight;
   const double dt = sc_.dt_s;
+  if (flight_) {
+    // Full flight: the rigid body under the agent's motor commands; SimState follows it.
+    for (int i = begin; i < end; ++i) {
+      flight_->fly(i, commands_[i].throttle, dt, state_.p_W[i], state_.v_W[i], state_.yaw_rad[i]);
+    }
+    return;
+  }
   for (int i = begin; i < end; ++i) {
     Vec3& v = state_.v_W[i];
     Vec3& p = state_.p_W[i];
@@ -171,6 +222,7 @@ void Simulator::step() {
   const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
   if (neighbor_tick && !uv_) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
   if (uv_) uv_grid_.build(state_.p_W, sc_.neighbors.uvdar.max_range_m);
+  if (obstacle_tick && lidar_) lidar_grid_.build(state_.p_W, lidar_->query_radius_m());
   const int n = sc_.swarm.count;
   // Rendering and decoding UV frames is heavy: worth the workers from two agents on.
   if (n < (uv_ ? 2 : kMinParallelAgents)) {
@@ -262,6 +314,52 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.uv_frames = c.frames;
     summary_.uv_frames_lost = c.lost;
     summary_.uv_frames_with_sun = c.with_sun;
+  }
+  if (flight_) {
+    FlightSummary& fs = summary_.flight;
+    fs = {};
+    EstimateError sum;
+    long iterations = 0;
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const agent::FlightStack* st = agents_[i].flight_stack();
+      if (st->takeoff_done_s()) {
+        ++fs.took_off;
+        fs.takeoff_time_max_s = std::max(fs.takeoff_time_max_s, *st->takeoff_done_s());
+      }
+      if (st->landed_s()) ++fs.landed;
+      const flight::MpcStats& m = st->mpc_stats();
+      fs.mpc_solves += m.solves;
+      iterations += m.iterations;
+      fs.mpc_max_iterations = std::max(fs.mpc_max_iterations, m.max_iterations);
+      fs.mpc_inexact += m.inexact;
+      fs.mpc_failures += m.failures;
+      fs.mpc_softened += m.softened;
+      const EstimateError& e = estimate_error_[i];
+      sum.p2 += e.p2, sum.h2 += e.h2, sum.z2 += e.z2, sum.v2 += e.v2, sum.c2 += e.c2, sum.n += e.n;
+    }
+    fs.mpc_mean_iterations = fs.mpc_solves ? static_cast<double>(iterations) / static_cast<double>(fs.mpc_solves) : 0.0;
+    if (sum.n > 0) {
+      const auto n = static_cast<double>(sum.n);
+      fs.estimator_rmse_m = std::sqrt(sum.p2 / n);
+      fs.estimator_horizontal_rmse_m = std::sqrt(sum.h2 / n);
+      fs.estimator_vertical_rmse_m = std::sqrt(sum.z2 / n);
+      fs.estimator_velocity_rmse_mps = std::sqrt(sum.v2 / n);
+      fs.estimator_bias_corrected_rmse_m = std::sqrt(sum.c2 / n);
+    }
+  }
+  if (lidar_) {
+    summary_.lidar_scans = lidar_->scans();
+    summary_.lidar_injected_garbage = lidar_->garbage_scans();
+    summary_.lidar = {};
+    for (const agent::Onboard& a : agents_) {
+      const agent::LidarCounts& c = a.lidar_counts();
+      summary_.lidar.scans += c.scans;
+      summary_.lidar.garbage_scans += c.garbage_scans;
+      summary_.lidar.invalid_returns += c.invalid_returns;
+      summary_.lidar.neighbor_groups += c.neighbor_groups;
+      summary_.lidar.circles += c.circles;
+      summary_.lidar.lines += c.lines;
+    }
   }
   return summary_;
 }

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/sim/flight_sim.hpp"
 #include "uvswarm/sim/grid.hpp"
+#include "uvswarm/sim/lidar_sensor.hpp"
 #include "uvswarm/sim/perception.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/thread_pool.hpp"
@@ -38,6 +40,22 @@ struct MetricsRow {
   double goal_reached_fraction = 0.0;  ///< Fraction of (UAV, goal) pairs reached so far.
 };
 
+/// The full flight level's part of a run's report (summary.json "flight_stack").
+struct FlightSummary {
+  int took_off = 0;                   ///< UAVs that reached their start altitude.
+  int landed = 0;                     ///< UAVs that landed (after the final goal).
+  double takeoff_time_max_s = 0.0;    ///< Latest take-off completion, s.
+  double estimator_rmse_m = 0.0;      ///< 3D position RMSE of the onboard estimates against the truth (all UAVs, valid ticks), m.
+  double estimator_horizontal_rmse_m = 0.0;  ///< Its horizontal part (dominated by the GNSS bias), m.
+  double estimator_vertical_rmse_m = 0.0;    ///< Its vertical part, m.
+  double estimator_velocity_rmse_mps = 0.0;  ///< 3D velocity RMSE, m/s.
+  double estimator_bias_corrected_rmse_m = 0.0;  ///< Against truth + the GNSS bias of the moment (lateral): the estimator's own error, m.
+  long mpc_solves = 0;                ///< Axis QPs solved (all UAVs).
+  double mpc_mean_iterations = 0.0;   ///< Interior-point iterations per axis QP.
+  int mpc_max_iterations = 0;
+  long mpc_inexact = 0, mpc_failures = 0, mpc_softened = 0;
+};
+
 /// What a finished run reports (summary.json).
 struct RunSummary {
   int collisions_uav_uav = 0;        ///< Times a pair came closer than 2 body radii (a contact counts once).
@@ -56,6 +74,10 @@ struct RunSummary {
   long uv_frames = 0;                ///< UV camera frames taken (uvdar levels; all agents and cameras).
   long uv_frames_lost = 0;           ///< Of which lost (perception.neighbors.uvdar.frame_drop).
   long uv_frames_with_sun = 0;       ///< Of which had the sun's disk in view.
+  long lidar_scans = 0;              ///< Laser scans synthesized (lidar level; all agents).
+  long lidar_injected_garbage = 0;   ///< Of which replaced by garbage (perception.obstacles.lidar.garbage).
+  agent::LidarCounts lidar;          ///< What the agents' extraction saw, summed (garbage_scans: the warnings).
+  FlightSummary flight;              ///< Full flight level only.
 };
 
 /// Receives outputs as the run goes (the recorder writes files; tests keep rows).
@@ -83,6 +105,10 @@ class Simulator {
   const agent::SensorFrame& sensor_frame(int i) const { return frames_[i]; }
   /// The UV camera simulation (null unless neighbors are uvdar or uvdar-points).
   const UvSensorSim* uv_sensor() const { return uv_.get(); }
+  /// The laser simulation (null unless obstacles are lidar).
+  const LidarSensorSim* lidar_sensor() const { return lidar_.get(); }
+  /// The rigid bodies and flight sensors (null unless flight is full).
+  const FlightSim* flight_sim() const { return flight_.get(); }
 
  private:
   void sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick);
@@ -105,7 +131,12 @@ class Simulator {
   UniformGrid perception_grid_, contact_grid_, metric_grid_, uv_grid_;
   std::unique_ptr<ObstacleIndex> uv_obstacles_;  // Obstacles within the UV cameras' range.
   std::unique_ptr<UvSensorSim> uv_;
+  std::unique_ptr<LidarSensorSim> lidar_;
+  UniformGrid lidar_grid_;  // Every UAV, on obstacle ticks at the lidar level (bodies in the scans).
   long neighbor_period_ticks_, obstacle_period_ticks_;
+  std::unique_ptr<FlightSim> flight_;  // Full flight level.
+  struct EstimateError { double p2 = 0, h2 = 0, z2 = 0, v2 = 0, c2 = 0; long n = 0; };
+  std::vector<EstimateError> estimate_error_;  // Per agent.
 
   // Run bookkeeping.
   std::vector<int> goals_reached_;              // Per agent: goals of the sequence reached (truth).

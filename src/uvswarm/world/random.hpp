@@ -16,6 +16,10 @@ enum RngStream : std::uint64_t {
   kStreamUvdarClock = 5,   ///< Each UAV's LED clock offset and camera trigger offset.
   kStreamUvdarImage = 6,   ///< Image noise, pixel noise, dropped frames.
   kStreamUvdarPool = 7,    ///< The renderer's background noise pool.
+  kStreamFlightImu = 8,    ///< Full flight level: the IMU's turn-on biases, bias walks and white noise.
+  kStreamFlightGnss = 9,   ///< ... the GNSS bias and white noise.
+  kStreamFlightRange = 10, ///< ... the range finder's noise and outliers.
+  kStreamFlightAhrs = 11,  ///< ... the AHRS attitude error.
 };
 
 /// splitmix64 finalizer: a bijective 64-bit mix.

@@ -1,0 +1,95 @@
+// The lidar obstacle level in the simulator (sim/lidar_sensor): scans cast from the truth into each
+// agent's SensorFrame, the scenario keys, garbage scans counted in the summary.
+#include "uvswarm/sim/lidar_sensor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "uvswarm/sim/recorder.hpp"
+#include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+std::string write_scenario(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+const char* kPair = R"(
+name: lidar_pair
+duration: 5
+seed: 3
+world:
+  cylinders: [{center: [5, 0], radius: 0.5}]
+  walls: [{from: [-4, -5], to: [-4, 5], thickness: 0.2}]
+swarm:
+  start: {positions: [[0, 0, 3], [0, 3, 3]]}
+  count: 2
+perception:
+  obstacles: {model: lidar, lidar: {dropout: 0, sigma: 0}}
+)";
+
+int beam_at(double a_rad) { return static_cast<int>(std::lround((a_rad + M_PI) / (2.0 * M_PI / 1600))) % 1600; }
+
+TEST(LidarSensor, ScansShowTrunksWallsAndTheOtherUav) {
+  const Scenario s = load_scenario(write_scenario("lidar_pair", kPair), {});
+  ASSERT_EQ(s.obstacles.model, ObstacleModel::kLidar);
+  Simulator sim(s, 1);
+  sim.step();  // Tick 0 is an obstacle tick.
+  const lidar::LaserScan& scan = sim.sensor_frame(0).scan;
+  ASSERT_EQ(scan.ranges_m.size(), 1600u);
+  EXPECT_NEAR(scan.ranges_m[beam_at(0.0)], 4.5, 1e-5);            // The trunk's face.
+  EXPECT_NEAR(scan.ranges_m[beam_at(M_PI)], 3.9, 1e-5);           // The wall's face behind.
+  EXPECT_NEAR(scan.ranges_m[beam_at(M_PI / 2)], 3.0 - 0.3, 1e-5); // UAV 1's body (radius 0.3).
+  // Agent 0's onboard extraction made them obstacles, except its tracked neighbor.
+  const auto* ex = sim.onboard(0).lidar_extractor();
+  ASSERT_NE(ex, nullptr);
+  EXPECT_EQ(ex->circles().size(), 1u);
+  EXPECT_EQ(ex->segments().size(), 1u);
+}
+
+TEST(LidarSensor, InjectedGarbageIsSurvivedAndCountedInTheSummary) {
+  const Scenario s = load_scenario(write_scenario("lidar_pair", kPair), {"perception.obstacles.lidar.garbage=0.3"});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();
+  EXPECT_EQ(r.lidar_scans, 2L * 100);  // 20 Hz over 5 s (ticks 0..499), two UAVs
+  EXPECT_GT(r.lidar_injected_garbage, 30);
+  EXPECT_EQ(r.lidar.garbage_scans, r.lidar_injected_garbage);  // Every garbage scan is a warning.
+  EXPECT_EQ(r.numerical_warnings, 0);
+  const auto j = summary_json(s, r, RunInfo{});
+  EXPECT_EQ(j["lidar"]["scan_warnings"], r.lidar.garbage_scans);
+  EXPECT_EQ(j["perception"]["obstacles"], "lidar");
+}
+
+TEST(LidarSensor, ScenarioKeysAreCheckedAndReachTheParts) {
+  const Scenario s = load_scenario(write_scenario("lidar_pair", kPair),
+                                   {"perception.obstacles.lidar.beams=720", "perception.obstacles.range=10",
+                                    "perception.obstacles.lidar.circle_method=chord"});
+  Simulator sim(s, 1);
+  sim.step();
+  EXPECT_EQ(sim.sensor_frame(0).scan.ranges_m.size(), 720u);
+  EXPECT_EQ(sim.sensor_frame(0).scan.range_max_m, 10.0);
+  ASSERT_TRUE(s.swarm.agent.lidar);
+  EXPECT_EQ(s.swarm.agent.lidar->circle_method, lidar::CircleMethod::kChord);
+  try {
+    load_scenario(write_scenario("lidar_pair", kPair), {"perception.obstacles.lidar.beam=720"});
+    FAIL() << "no error";
+  } catch (const world::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("beam"), std::string::npos) << e.what();
+  }
+  try {
+    load_scenario(write_scenario("lidar_pair", kPair), {"perception.obstacles.range=0.1"});
+    FAIL() << "no error";
+  } catch (const world::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("must exceed perception.obstacles.lidar.min_range"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
