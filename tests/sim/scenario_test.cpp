@@ -212,6 +212,26 @@ TEST(ScenarioErrors, UnimplementedFidelitiesSaySo) {
             "--set flight.model=full: flight.model 'full' runs at 100 Hz: it needs dt = 0.01 (got 0.020000)");
 }
 
+TEST(Scenario, FullFlightSpacesTheStartPositionsOnTheGround) {
+  // The full level takes off from the spots below the start positions: their spacing is horizontal
+  // there (forest_9 seed 3 had two spots 1.24 m apart under positions 3 m apart in 3D).
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const Scenario kin = load_scenario(kForest9, {}, seed);
+    const Scenario full = load_scenario(kForest9, {"flight.model=full"}, seed);
+    const auto min_horizontal = [](const Scenario& s) {
+      double d = 1e9;
+      const auto& p = s.swarm.start.positions_W;
+      for (std::size_t i = 0; i < p.size(); ++i)
+        for (std::size_t j = i + 1; j < p.size(); ++j) d = std::min(d, (p[i] - p[j]).head<2>().norm());
+      return d;
+    };
+    EXPECT_GE(min_horizontal(full), full.swarm.start.min_spacing_m) << "seed " << seed;
+    if (seed == 3) {
+      EXPECT_LT(min_horizontal(kin), 1.5) << "the kinematic level keeps its 3D spacing";
+    }
+  }
+}
+
 TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
   ScratchDir dir;
   const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors:\n    model: uvdar\n"

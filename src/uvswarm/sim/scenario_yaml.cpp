@@ -299,8 +299,11 @@ void read_output(std::optional<MapReader> r, Scenario& s) {
   r->finish();
 }
 
-// Dart throwing in the start ellipsoid; deterministic from the seed.
-std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed, MapReader& swarm_reader) {
+// Dart throwing in the start ellipsoid; deterministic from the seed. `horizontal`: the spacing is
+// measured in the ground plane (the full flight level takes off from the spots below the start
+// positions, so two positions stacked in 3D would share the ground).
+std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed, MapReader& swarm_reader,
+                              bool horizontal) {
   world::Rng rng(seed, 0, world::kStreamStart);
   std::vector<Vec3> out;
   const double spacing2 = st.min_spacing_m * st.min_spacing_m;
@@ -312,13 +315,14 @@ std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed
     const Vec3 p = st.region_center_W + u.cwiseProduct(st.region_radii_m);
     bool ok = true;
     for (const Vec3& q : out)
-      if ((p - q).squaredNorm() < spacing2) { ok = false; break; }
+      if ((horizontal ? (p - q).head<2>().squaredNorm() : (p - q).squaredNorm()) < spacing2) { ok = false; break; }
     if (ok) out.push_back(p);
   }
   if (static_cast<int>(out.size()) < count)
     swarm_reader.fail("start", "the start region holds only " + std::to_string(out.size()) + " of " +
                                    std::to_string(count) + " UAVs at min_spacing " +
-                                   std::to_string(st.min_spacing_m) + " m: enlarge 'swarm.start.radii'");
+                                   std::to_string(st.min_spacing_m) + " m" + (horizontal ? " (horizontally: flight 'full' takes off from the ground)" : "") +
+                                   ": enlarge 'swarm.start.radii'");
   return out;
 }
 
@@ -364,7 +368,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     const double band = s.swarm.agent.altitude_band_m >= 0.0 ? s.swarm.agent.altitude_band_m : kUvdarAltitudeBand_m;
     if (band > 0.0) st.region_radii_m.z() = std::min(st.region_radii_m.z(), band);
   }
-  if (st.positions_W.empty()) st.positions_W = place_start(st, s.swarm.count, s.seed, *sw);
+  if (st.positions_W.empty())
+    st.positions_W = place_start(st, s.swarm.count, s.seed, *sw, s.flight.model == FlightModel::kFull);
   if (s.swarm.goal_radius_m <= 0.0) {
     // A compact swarm cannot put every member on one point: the disc that holds `count` UAVs at
     // the model's spacing (hexagonal packing), plus one metre.
