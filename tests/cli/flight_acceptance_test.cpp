@@ -1,13 +1,13 @@
 // Issue 4's acceptance for the full flight level, through the CLI as a user would (a subset that
 // keeps `make test` modest; docs/flight.md, "Integration", has all five paper scenarios, seeds 1-10):
 // open_4 and forest_3 with `flight.model=full` and noisy neighbors (sigma_r = 0.3 m, sigma_azimuth =
-// 0.05 rad), seeds 1-3: no UAV-UAV contact, every UAV took off and landed, the MPC never failed, no
-// numerical warning, the estimator's own error a few centimetres. UVSWARM_QUICK=1 (the sanitizer
-// build) runs seed 1 only.
-// NOT asserted, because it does not hold yet (measured in docs/flight.md): every goal reached (open_4
-// seed 3 reaches 7 of 8: its GNSS bias, which no onboard sensor can observe, puts a UAV 5.45 m from a
-// goal it believes it reached), zero obstacle contacts in forest_9/forest_3 and min_uav_distance_m >=
-// 1.5 (1.12 m on the ground below start positions stacked 3 m apart in 3D). The issue stays open on these.
+// 0.05 rad), seeds 1-3: no UAV-UAV contact, min_uav_distance_m >= 1.5, every UAV took off and landed,
+// the MPC never failed, no numerical warning, the estimator's own error a few centimetres.
+// UVSWARM_QUICK=1 (the sanitizer build) runs seed 1 only.
+// NOT asserted, because it does not hold yet (measured in docs/flight.md): every goal reached (e.g.
+// open_4 seed 3 reaches 7 of 8: the GNSS bias, which no onboard sensor can observe, lets a UAV believe
+// it reached a goal it did not) and zero obstacle contacts (5 in the 50 runs of the five scenarios).
+// The issue stays open on these.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -73,6 +73,7 @@ TEST_P(FullFlightAcceptance, NoUavContactTakeOffAndLanding) {
     EXPECT_EQ(r.at("flight"), "full") << where;
     EXPECT_EQ(r.at("perception.neighbors"), "noisy") << where;
     EXPECT_EQ(r.at("collisions.uav_uav"), "0") << where;
+    EXPECT_GE(std::stod(r.at("min_uav_distance_m")), 1.5) << where;
     EXPECT_EQ(r.at("flight_stack.took_off"), r.at("agents")) << where;
     EXPECT_EQ(r.at("flight_stack.landed"), r.at("agents")) << where;
     EXPECT_EQ(r.at("flight_stack.mpc_failures"), "0") << where;
