@@ -23,30 +23,9 @@ const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
 using uvswarm::cli::test_support::quick;
 
-using Row = std::map<std::string, std::string>;
+using uvswarm::cli::test_support::read_csv;
+using uvswarm::cli::test_support::Row;
 
-// Reads sweep.csv (no quoted cells in the fields used here).
-std::vector<Row> read_csv(const fs::path& path) {
-  std::ifstream f(path);
-  std::vector<Row> rows;
-  std::string line;
-  std::vector<std::string> header;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (!l.empty() && l.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  if (std::getline(f, line)) header = split(line);
-  while (std::getline(f, line)) {
-    const auto cells = split(line);
-    Row r;
-    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r[header[i]] = cells[i];
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 std::vector<Row> sweep(const std::string& scenario, const std::string& args, const std::string& tag) {
   const fs::path out = fs::path(::testing::TempDir()) / ("acceptance-" + tag);

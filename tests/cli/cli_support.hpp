@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,6 +22,32 @@ namespace fs = std::filesystem;
 inline bool quick() {
   const char* q = std::getenv("UVSWARM_QUICK");
   return q != nullptr && std::string(q) == "1";
+}
+
+/// One row of a `uvswarm sweep` CSV: column name -> cell.
+using Row = std::map<std::string, std::string>;
+
+/// Reads sweep.csv (no quoted cells in the fields the tests use).
+inline std::vector<Row> read_csv(const fs::path& path) {
+  std::ifstream f(path);
+  std::vector<Row> rows;
+  std::string line;
+  std::vector<std::string> header;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  if (std::getline(f, line)) header = split(line);
+  while (std::getline(f, line)) {
+    const auto cells = split(line);
+    Row r;
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r[header[i]] = cells[i];
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 inline std::string quote(const std::string& s) {

@@ -30,29 +30,9 @@ const std::string kLidarNoisy =
 
 using uvswarm::cli::test_support::quick;
 
-using Row = std::map<std::string, std::string>;
+using uvswarm::cli::test_support::read_csv;
+using uvswarm::cli::test_support::Row;
 
-std::vector<Row> read_csv(const fs::path& path) {
-  std::ifstream f(path);
-  std::vector<Row> rows;
-  std::string line;
-  std::vector<std::string> header;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (!l.empty() && l.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  if (std::getline(f, line)) header = split(line);
-  while (std::getline(f, line)) {
-    const auto cells = split(line);
-    Row r;
-    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) r[header[i]] = cells[i];
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 TEST(LidarAcceptance, EvalPrecisionAndRecall) {
   const fs::path out = fs::path(::testing::TempDir()) / "lidar-eval-acceptance";
