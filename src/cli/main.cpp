@@ -45,6 +45,7 @@ class ProgressObserver : public sim::RunObserver {
   ProgressObserver(sim::RunObserver* inner, ProgressBar& bar, double duration_s)
       : inner_(inner), bar_(bar), duration_s_(duration_s), start_(std::chrono::steady_clock::now()) {}
   void on_trajectory(const sim::SimState& s) override { if (inner_) inner_->on_trajectory(s); }
+  void on_sample(const sim::Simulator& sim) override { if (inner_) inner_->on_sample(sim); }
   void on_metrics(const sim::MetricsRow& r) override { if (inner_) inner_->on_metrics(r); }
   void on_progress(double f) override {
     if (g_interrupted) throw Interrupted{};
@@ -101,7 +102,7 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
               num("deviation_energy").c_str());
   std::printf("  %.1f s simulated in %.2f s: %.1fx real time\n", j["sim_time_s"].get<double>(),
               j["wall_time_s"].get<double>(), j["realtime_factor"].is_null() ? 0.0 : j["realtime_factor"].get<double>());
-  std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv, world.json)\n", dir.c_str());
+  std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv, neighbors.csv, world.json)\n", dir.c_str());
 }
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
@@ -111,7 +112,7 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
     for (const std::string& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", scenario.c_str(), w.c_str());
   if (out.empty()) out = "results/" + s.name;
   StagedDir dir(out);
-  sim::CsvRecorder recorder(dir.path());
+  sim::CsvRecorder recorder(dir.path(), s);
   ProgressBar bar(s.name, quiet);
   ProgressObserver progress(&recorder, bar, s.duration_s);
   const auto summary = simulate(s, threads, &progress);

@@ -33,6 +33,7 @@ Onboard::Onboard(AgentConfig config)
   circles_.reserve(64);
   lines_.reserve(16);
   neighbors_.reserve(64);
+  neighbor_ids_.reserve(64);
   particles_.reserve(80);
 }
 
@@ -159,7 +160,8 @@ void Onboard::run_model(const SensorFrame& frame) {
   // they touch down next to each other.
   const bool landing = flight_ && flight_->landing();
   neighbors_.clear();
-  auto add_neighbor = [&](const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s) {
+  neighbor_ids_.clear();
+  auto add_neighbor = [&](int id, const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s) {
     const Vec3 p_now_W = p_W + v_track_W * std::min(frame.t_s - t_s, coast_s);
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
                          ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
@@ -167,12 +169,13 @@ void Onboard::run_model(const SensorFrame& frame) {
     Vec3 x_H = unrotate_yaw(own.yaw_rad, p_now_W - own.p_W);
     if (landing) x_H.z() = 0.0;
     neighbors_.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W)});
+    neighbor_ids_.push_back(id);
   };
   if (pipeline_) {
     for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) add_neighbor(t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
+      if (filter_.is_confirmed(t)) add_neighbor(t.id, t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
   } else {
-    for (const Track& t : tracker_.tracks()) add_neighbor(t.p_W, t.v_W, t.t_s, std::numeric_limits<double>::infinity());
+    for (const Track& t : tracker_.tracks()) add_neighbor(t.id, t.p_W, t.v_W, t.t_s, std::numeric_limits<double>::infinity());
   }
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).
@@ -234,6 +237,7 @@ void Onboard::run_model(const SensorFrame& frame) {
       swarm::circulation_side(circulation_sign_, particles_, goal_H - centroid_H, has_goal, config_.model);
   trace_.out = swarm::step(neighbors_, particles_, goal_H, has_goal, config_.model, circulation_sign_);
   trace_.neighbors = static_cast<int>(neighbors_.size());
+  trace_.t_s = frame.t_s;
   trace_.obstacles = static_cast<int>(particles_.size());
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.

@@ -77,6 +77,7 @@ struct LidarCounts {
 
 /// Introspection of the last model step (for recording and figures; not used by the loop).
 struct ModelTrace {
+  double t_s = -1.0;       ///< Time of the last model step, s (-1: none yet).
   swarm::StepOutput out;   ///< Forces and velocity of the last model step (in H).
   int neighbors = 0;       ///< Neighbors the model used.
   int obstacles = 0;       ///< Virtual particles the model used.
@@ -95,6 +96,11 @@ class Onboard {
   /// True once the last goal was reached (never true without goals).
   bool final_goal_reached() const { return final_reached_; }
   const ModelTrace& trace() const { return trace_; }
+  /// What the model saw at its last step (for recordings, figures and tests): the neighbors (in H)
+  /// with the IDs they were perceived under, and the obstacles' virtual particles (in H).
+  const std::vector<swarm::Neighbor>& model_neighbors() const { return neighbors_; }
+  const std::vector<int>& model_neighbor_ids() const { return neighbor_ids_; }
+  const std::vector<swarm::VirtualParticle>& model_particles() const { return particles_; }
   const AgentConfig& config() const { return config_; }
   /// The UVDAR pipeline and its neighbor filter (null / empty without UVDAR).
   const uvdar::Pipeline* uvdar_pipeline() const { return pipeline_.get(); }
@@ -127,6 +133,7 @@ class Onboard {
   std::vector<Vec3> neighbors_scan_H_;   // Scratch: neighbor estimates at the scan's time, in H.
   double lidar_good_t_s_ = -1e300;       // Time of the last usable scan.
   std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
+  std::vector<int> neighbor_ids_;                    // Their IDs (parallel to neighbors_).
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
   int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).

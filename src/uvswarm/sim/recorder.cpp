@@ -1,6 +1,7 @@
 #include "uvswarm/sim/recorder.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace uvswarm::sim {
@@ -18,9 +19,20 @@ nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nloh
 
 }  // namespace
 
-CsvRecorder::CsvRecorder(const std::string& dir) : dir_(dir) {
+CsvRecorder::CsvRecorder(const std::string& dir, const Scenario& sc) : dir_(dir) {
   traj_ = open_or_throw(dir + "/trajectories.csv");
   metrics_ = open_or_throw(dir + "/metrics.csv");
+  neighbors_ = open_or_throw(dir + "/neighbors.csv");
+  std::fputs("t_s,observer,id,agent,x_H_m,y_H_m,z_H_m,true_x_H_m,true_y_H_m,true_z_H_m\n", neighbors_);
+  const bool uvdar = sc.neighbors.model == NeighborModel::kUvdar || sc.neighbors.model == NeighborModel::kUvdarPoints;
+  if (uvdar && sc.output.camera_rate_hz > 0.0) {
+    uv_ = open_or_throw(dir + "/uv.csv");
+    std::fputs("t_s,observer,camera,kind,x_px,y_px,id\n", uv_);
+    camera_period_s_ = 1.0 / sc.output.camera_rate_hz;
+    // The binary codes share a dark run and the UAVs' LED clocks run in step, so samples at whole
+    // half-seconds would all fall into it: start 0.3 s in.
+    next_camera_t_s_ = 0.3;
+  }
   std::fputs("t_s,agent,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,yaw_rad\n", traj_);
   std::fputs("t_s,mean_uav_distance_m,min_uav_distance_m,min_obstacle_distance_m,deviation_energy,order,union,"
              "connectivity,goal_reached_fraction,mean_nearest_neighbor_m\n",
@@ -28,8 +40,58 @@ CsvRecorder::CsvRecorder(const std::string& dir) : dir_(dir) {
 }
 
 CsvRecorder::~CsvRecorder() {
-  if (traj_) std::fclose(traj_);
-  if (metrics_) std::fclose(metrics_);
+  for (std::FILE* f : {traj_, metrics_, neighbors_, uv_})
+    if (f) std::fclose(f);
+}
+
+void CsvRecorder::on_sample(const Simulator& sim) {
+  const SimState& s = sim.state();
+  const UvSensorSim* uv = sim.uv_sensor();
+  const int n = static_cast<int>(s.p_W.size());
+  for (int i = 0; i < n; ++i) {
+    const agent::Onboard& a = sim.onboard(i);
+    // Only estimates the model made at this very tick, so the truth beside them is simultaneous.
+    if (std::abs(a.trace().t_s - s.t_s) > 1e-9) continue;
+    const auto& nbs = a.model_neighbors();
+    const auto& ids = a.model_neighbor_ids();
+    for (std::size_t k = 0; k < nbs.size(); ++k) {
+      const Vec3& x_H = nbs[k].x_m;
+      // The neighbor it stands for: the ID is the agent's index, or with UVDAR its code (agents sharing
+      // a code: the one nearest to the estimate).
+      int j = -1;
+      Vec3 t_H = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+      double best = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < n; ++c) {
+        if (c == i || (uv ? uv->id_of(c) != ids[k] : c != ids[k])) continue;
+        const Vec3 rel_H = geometry::unrotate_yaw(s.yaw_rad[static_cast<std::size_t>(i)], s.p_W[static_cast<std::size_t>(c)] - s.p_W[static_cast<std::size_t>(i)]);
+        const double d = (rel_H - x_H).squaredNorm();
+        if (d < best) { best = d; j = c; t_H = rel_H; }
+      }
+      std::fprintf(neighbors_, "%.3f,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n", s.t_s, i, ids[k], j, x_H.x(), x_H.y(),
+                   x_H.z(), t_H.x(), t_H.y(), t_H.z());
+    }
+  }
+  if (!uv_ || !uv || s.t_s + 1e-9 < next_camera_t_s_) return;
+  next_camera_t_s_ += camera_period_s_;
+  if (next_camera_t_s_ <= s.t_s) next_camera_t_s_ = s.t_s + camera_period_s_;
+  const int kHeldFrames = static_cast<int>(std::lround(0.1 * sim.scenario().neighbors.uvdar.fps));
+  for (int i = 0; i < n; ++i) {
+    const uvdar::Pipeline* pipe = sim.onboard(i).uvdar_pipeline();
+    for (int c = 0; c < uv->cameras(); ++c) {
+      // What the agent's blink decoder holds (id -1: not decoded yet or rejected): kind 0, a marker
+      // lit in the latest frame; kind 2, one dark in it (blinking off) but seen within the last
+      // 0.1 s (the codes have runs of dark frames, and the UAVs' LED clocks run in step).
+      if (pipe)
+        for (const uvdar::MarkerTrack& t : pipe->decoder(c).tracks())
+          if (t.seen || t.misses <= kHeldFrames)
+            std::fprintf(uv_, "%.3f,%d,%d,%d,%.2f,%.2f,%d\n", s.t_s, i, c, t.seen ? 0 : 2, t.x_px, t.y_px, t.id);
+      // kind 1: the truth's lit blobs of the latest frame, with the code of the UAV they belong to.
+      const auto& blobs = uv->last_blobs(i, c);
+      const auto& src = uv->last_blob_sources(i, c);
+      for (std::size_t b = 0; b < blobs.size(); ++b)
+        std::fprintf(uv_, "%.3f,%d,%d,1,%.2f,%.2f,%d\n", s.t_s, i, c, blobs[b].x_px, blobs[b].y_px, uv->id_of(src[b].first));
+    }
+  }
 }
 
 void CsvRecorder::on_trajectory(const SimState& s) {
@@ -54,7 +116,7 @@ void CsvRecorder::on_metrics(const MetricsRow& r) {
 
 void CsvRecorder::close() {
   bool ok = true;
-  for (std::FILE** f : {&traj_, &metrics_}) {
+  for (std::FILE** f : {&traj_, &metrics_, &neighbors_, &uv_}) {
     if (*f == nullptr) continue;
     ok = ok && std::ferror(*f) == 0;
     ok = (std::fclose(*f) == 0) && ok;

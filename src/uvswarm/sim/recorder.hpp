@@ -9,13 +9,17 @@
 
 namespace uvswarm::sim {
 
-/// Streams trajectories.csv and metrics.csv into a directory as the run goes.
+/// Streams a run's CSV files into a directory as the run goes: trajectories.csv, metrics.csv,
+/// neighbors.csv (what each agent's model saw of its neighbors, beside the truth) and, with UVDAR,
+/// uv.csv (each camera's detected markers and the truth's blobs, at output.camera_rate).
+/// Columns: docs/scenarios.md, "Run outputs".
 class CsvRecorder : public RunObserver {
  public:
-  /// Opens both files in `dir` (which must exist); throws std::runtime_error on I/O failure.
-  explicit CsvRecorder(const std::string& dir);
+  /// Opens the files in `dir` (which must exist); throws std::runtime_error on I/O failure.
+  CsvRecorder(const std::string& dir, const Scenario& scenario);
   ~CsvRecorder() override;
   void on_trajectory(const SimState& s) override;
+  void on_sample(const Simulator& sim) override;
   void on_metrics(const MetricsRow& row) override;
   /// Flushes and closes; throws std::runtime_error if anything failed to write.
   void close();
@@ -23,7 +27,11 @@ class CsvRecorder : public RunObserver {
  private:
   std::FILE* traj_ = nullptr;
   std::FILE* metrics_ = nullptr;
+  std::FILE* neighbors_ = nullptr;
+  std::FILE* uv_ = nullptr;      // Null without UVDAR or with output.camera_rate 0.
   std::string dir_;
+  double camera_period_s_ = 0.0;
+  double next_camera_t_s_ = 0.0;
 };
 
 /// Facts about the run that are not in RunSummary.

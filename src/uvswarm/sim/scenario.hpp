@@ -114,7 +114,8 @@ struct SwarmSpec {
 struct OutputSpec {
   double metrics_rate_hz = 10.0;         ///< Rate of metrics.csv rows, Hz (> 0).
   double connectivity_rate_hz = 1.0;     ///< Rate of the costly metrics (union, connectivity), Hz (> 0).
-  double trajectory_rate_hz = 10.0;      ///< Rate of trajectories.csv rows, Hz (> 0).
+  double trajectory_rate_hz = 10.0;      ///< Rate of trajectories.csv and neighbors.csv rows, Hz (> 0).
+  double camera_rate_hz = 2.0;           ///< Rate of uv.csv samples (UVDAR levels), Hz (>= 0; 0: no uv.csv).
   double lattice_spacing_m = 0.0;        ///< d of the deviation energy; 0: the model's pair equilibrium.
 };
 

@@ -295,6 +295,7 @@ void read_output(std::optional<MapReader> r, Scenario& s) {
   s.output.metrics_rate_hz = r->number("metrics_rate", s.output.metrics_rate_hz, 0.0, 1000.0, kExclusive);
   s.output.connectivity_rate_hz = r->number("connectivity_rate", s.output.connectivity_rate_hz, 0.0, 1000.0, kExclusive);
   s.output.trajectory_rate_hz = r->number("trajectory_rate", s.output.trajectory_rate_hz, 0.0, 1000.0, kExclusive);
+  s.output.camera_rate_hz = r->number("camera_rate", s.output.camera_rate_hz, 0.0, 1000.0);
   s.output.lattice_spacing_m = r->number("lattice_spacing", 0.0, 0.0, kInf);
   r->finish();
 }

@@ -217,7 +217,7 @@ void Simulator::check_contacts() {
   }
 }
 
-void Simulator::step() {
+void Simulator::step(RunObserver* sample) {
   const bool neighbor_tick = state_.tick % neighbor_period_ticks_ == 0;
   const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
   if (neighbor_tick && !uv_) perception_grid_.build(state_.p_W, sc_.neighbors.range_m);
@@ -228,9 +228,11 @@ void Simulator::step() {
   if (n < (uv_ ? 2 : kMinParallelAgents)) {
     // Waking workers costs more than a handful of agents.
     sense_and_decide(0, n, neighbor_tick, obstacle_tick);
+    if (sample) sample->on_sample(*this);
     fly(0, n);
   } else {
     pool_.parallel_for(n, [&](int b, int e) { sense_and_decide(b, e, neighbor_tick, obstacle_tick); });
+    if (sample) sample->on_sample(*this);
     pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
   }
   ++state_.tick;
@@ -281,7 +283,8 @@ RunSummary Simulator::run(RunObserver* obs) {
   long samples = 0, settled_samples = 0;
   for (;;) {
     const long k = state_.tick;
-    if (k % trajectory_period == 0 && obs) obs->on_trajectory(state_);
+    const bool sample = k % trajectory_period == 0 && obs;
+    if (sample) obs->on_trajectory(state_);
     if (k % metrics_period == 0) {
       const MetricsRow row = compute_metrics(k % costly_period == 0);
       order_sum += row.order;
@@ -299,7 +302,7 @@ RunSummary Simulator::run(RunObserver* obs) {
       summary_.time_to_goal_s = state_.t_s;
     if (k >= total_ticks) break;
     if (obs && k % progress_period == 0) obs->on_progress(static_cast<double>(k) / static_cast<double>(total_ticks));
-    step();
+    step(sample ? obs : nullptr);
   }
   if (obs) obs->on_progress(1.0);
   summary_.sim_time_s = state_.t_s;

@@ -80,10 +80,15 @@ struct RunSummary {
   FlightSummary flight;              ///< Full flight level only.
 };
 
+class Simulator;
+
 /// Receives outputs as the run goes (the recorder writes files; tests keep rows).
 struct RunObserver {
   virtual ~RunObserver() = default;
   virtual void on_trajectory(const SimState&) {}
+  /// Called right after on_trajectory, with read access to the whole simulation (every agent's
+  /// onboard state and the sensors' truth): for recordings of what the agents perceived.
+  virtual void on_sample(const Simulator&) {}
   virtual void on_metrics(const MetricsRow&) {}
   virtual void on_progress(double /*fraction*/) {}
 };
@@ -96,8 +101,12 @@ class Simulator {
   /// Runs the whole scenario.
   RunSummary run(RunObserver* observer = nullptr);
 
-  /// Advances one base tick (exposed for tests).
-  void step();
+  /// Advances one base tick (exposed for tests). With `sample`, calls its on_sample once every
+  /// agent has decided for this tick and before anything moves: the state is still the one the
+  /// agents sensed, so a recorder sees each estimate beside the truth of the same instant.
+  void step(RunObserver* sample = nullptr);
+
+  const Scenario& scenario() const { return sc_; }
 
   const SimState& state() const { return state_; }
   const agent::Onboard& onboard(int i) const { return agents_[i]; }
