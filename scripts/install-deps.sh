@@ -14,7 +14,14 @@ packages=(
   libopencv-dev                           # image files for uvdar-detect
   libgtest-dev libgmock-dev               # tests
   libbenchmark-dev                        # benchmarks
+  python3-matplotlib                      # figures (make figures), run by /usr/bin/python3
+  chromium                                # the replay viewer's browser test (playwright-core drives it)
 )
+# The web viewer's npm packages (three.js, playwright-core) need Node.js and npm: Debian's, unless a
+# Node.js with npm is already installed (another vendor's nodejs package conflicts with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
