@@ -34,6 +34,7 @@ Onboard::Onboard(AgentConfig config)
   lines_.reserve(16);
   neighbors_.reserve(64);
   neighbor_ids_.reserve(64);
+  grounded_.reserve(64);
   particles_.reserve(80);
 }
 
@@ -95,8 +96,11 @@ const Command& Onboard::step(const SensorFrame& frame) {
   if (frame.t_s + 1e-9 >= next_model_t_s_ && (!flight_ || flight_->swarming())) {
     run_model(frame);
     model_ran = true;
+    // The steps after the first fall on whole multiples of the period (the first comes when the UAV
+    // starts swarming, at any time at the full flight level), so every agent's model runs on the same
+    // ticks: recordings sample them all at once (sim/recorder.cpp).
     const double period = 1.0 / config_.model.rate_hz;
-    next_model_t_s_ = next_model_t_s_ < 0.0 ? frame.t_s + period : next_model_t_s_ + period;
+    next_model_t_s_ = next_model_t_s_ < 0.0 ? (std::floor(frame.t_s / period + 1e-6) + 1.0) * period : next_model_t_s_ + period;
     if (next_model_t_s_ <= frame.t_s) next_model_t_s_ = frame.t_s + period;
   }
   if (flight_) {
@@ -106,6 +110,41 @@ const Command& Onboard::step(const SensorFrame& frame) {
     flight_->control(frame.t_s, command_, model_ran, command_.throttle);
   }
   return command_;
+}
+
+void Onboard::remember_grounded(bool landing) {
+  // Neighbors last seen low (landing, landed, or not yet taken off) are remembered where they were
+  // seen: a UAV that lands stays put, and once we descend near it, it is below our cameras' view. One
+  // seen high again is forgotten.
+  constexpr double kLow_m = 2.0, kHigh_m = 2.5;
+  auto consider = [&](int id, const Vec3& p_W) {
+    auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+    if (p_W.z() < kLow_m) {
+      if (it == grounded_.end()) grounded_.push_back({id, p_W});
+      else it->p_W = p_W;
+    } else if (it != grounded_.end() && p_W.z() > kHigh_m) {
+      grounded_.erase(it);
+    }
+  };
+  if (pipeline_) {
+    for (const uvdar::NeighborTrack& t : filter_.tracks())
+      if (filter_.is_confirmed(t)) consider(t.id, t.p_W);
+  } else {
+    for (const Track& t : tracker_.tracks()) consider(t.id, t.p_W);
+  }
+  if (!landing) return;
+  // While landing they count as neighbors (at our own height, like the others), unless tracked now.
+  for (const Grounded& g : grounded_) {
+    bool tracked = false;
+    for (std::size_t k = 0; k < neighbors_.size() && !tracked; ++k)
+      tracked = neighbor_ids_[k] == g.id;
+    if (tracked) continue;
+    Vec3 x_H = unrotate_yaw(own_.yaw_rad, g.p_W - own_.p_W);
+    x_H.z() = 0.0;
+    if (x_H.norm() > config_.model.neighbor_radius_m) continue;
+    neighbors_.push_back({x_H, Vec3::Zero()});
+    neighbor_ids_.push_back(g.id);
+  }
 }
 
 void Onboard::extract_obstacles(const SensorFrame& frame) {
@@ -177,6 +216,7 @@ void Onboard::run_model(const SensorFrame& frame) {
   } else {
     for (const Track& t : tracker_.tracks()) add_neighbor(t.id, t.p_W, t.v_W, t.t_s, std::numeric_limits<double>::infinity());
   }
+  if (flight_) remember_grounded(landing);
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).
   particles_.clear();
@@ -209,7 +249,8 @@ void Onboard::run_model(const SensorFrame& frame) {
   const bool has_goal = !goals.empty() && !landing;
   Vec3 goal_H = Vec3::Zero();
   if (has_goal) {
-    if ((goals[goal_index_] - own.p_W).norm() <= config_.goal_radius_m) {
+    const double radius = std::max(0.5 * config_.goal_radius_m, config_.goal_radius_m - config_.goal_margin_m);
+    if ((goals[goal_index_] - own.p_W).norm() <= radius) {
       if (goal_entered_t_s_ < 0.0) goal_entered_t_s_ = frame.t_s;
       if (goal_index_ + 1 == static_cast<int>(goals.size())) {
         final_reached_ = true;
@@ -240,8 +281,47 @@ void Onboard::run_model(const SensorFrame& frame) {
   trace_.t_s = frame.t_s;
   trace_.obstacles = static_cast<int>(particles_.size());
 
+  // Full flight: cap the approach speed toward each perceived obstacle (FlightStackConfig).
+  Vec3 v_H = trace_.out.v_mps;
+  if (flight_ && config_.flight->approach_decel_fraction > 0.0) {
+    const FlightStackConfig& fc = *config_.flight;
+    const double a = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
+    const double t = fc.approach_latency_s;
+    auto cap = [&](Vec3 toward_H, double surface_m) {
+      toward_H.z() = 0.0;
+      const double n = toward_H.norm();
+      if (n <= 1e-9) return;
+      toward_H /= n;
+      // Largest s with s t + s^2 / (2 a) <= room: latency, then braking at a.
+      const double room = std::max(0.0, surface_m - fc.approach_clearance_m);
+      const double s_max = a * (std::sqrt(t * t + 2.0 * room / a) - t);
+      const double s = v_H.dot(toward_H);
+      if (s > s_max) v_H -= (s - s_max) * toward_H;
+    };
+    // Neighbors: the closing speed, shared half and half (every UAV runs this same rule: reciprocal,
+    // without talking), so that both stop approach_neighbor_clearance_m apart.
+    auto cap_neighbor = [&](const swarm::Neighbor& nb) {
+      const double d = nb.x_m.norm();
+      if (d <= 1e-9) return;
+      const Vec3 n = nb.x_m / d;
+      const double room = std::max(0.0, d - fc.approach_neighbor_clearance_m);
+      const double s_max = a * (std::sqrt(t * t + 2.0 * room / a) - t);
+      // The neighbor's own velocity (the printed eq. (2) keeps v_j - 2 v_i instead).
+      const Vec3 v_j = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted ? Vec3(nb.v_mps + 2.0 * v_i_H)
+                                                                                           : nb.v_mps;
+      const double closing = (v_H - v_j).dot(n);
+      if (closing > s_max) v_H -= 0.5 * (closing - s_max) * n;
+    };
+    for (int pass = 0; pass < 2; ++pass) {  // A second pass repairs what one cap undid of another.
+      for (const ObstacleCircle& c : circles_) cap(c.c_H, c.c_H.head<2>().norm() - c.radius_m);
+      for (const ObstacleLine& l : lines_) cap(l.p_nearest_H, l.p_nearest_H.head<2>().norm());
+      if (fc.approach_neighbor_clearance_m > 0.0)
+        for (const swarm::Neighbor& nb : neighbors_) cap_neighbor(nb);
+    }
+  }
+
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
-  command_.v_ref_W = rotate_yaw(own.yaw_rad, trace_.out.v_mps);
+  command_.v_ref_W = rotate_yaw(own.yaw_rad, v_H);
   if (config_.altitude_band_m > 0.0 && has_goal) {
     // Outside the band, no vertical velocity away from it; near its edge, slow down toward it.
     const double dz = own.p_W.z() - goals[goal_index_].z();
@@ -252,7 +332,8 @@ void Onboard::run_model(const SensorFrame& frame) {
     if (room_up < 0.0) vz = std::min(vz, k * room_up);
     if (room_down < 0.0) vz = std::max(vz, -k * room_down);
   }
-  command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, trace_.out.r_d_m);
+  // r_d = v_i / lambda (eq. (8)); with the approach cap, of the capped velocity.
+  command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, v_H == trace_.out.v_mps ? trace_.out.r_d_m : Vec3(v_H / config_.model.rate_hz));
   command_.yaw_ref_rad = own.yaw_rad;
 }
 

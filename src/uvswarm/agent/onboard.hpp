@@ -27,6 +27,9 @@ struct AgentConfig {
   swarm::ModelParams model;        ///< The swarming model.
   std::vector<Vec3> goals_W;       ///< Goal sequence in the odometry frame (may be empty), m.
   double goal_radius_m = 3.0;      ///< A goal counts as reached within this distance, m (> 0).
+  /// The agent moves on only once its own estimate is this much inside goal_radius_m (its navigation
+  /// error: with GNSS the estimate is metres off, and the goal counts from the truth), m (>= 0).
+  double goal_margin_m = 0.0;
   double goal_dwell_s = 3.0;       ///< Time spent within goal_radius_m before moving on to the next goal, s (>= 0):
                                    ///< the UAVs behind get there too before the first one leaves.
   TrackerParams tracker;           ///< Neighbor tracking.
@@ -117,6 +120,7 @@ class Onboard {
   const OwnState& own_at(double t_s) const;
   void run_model(const SensorFrame& frame);
   void extract_obstacles(const SensorFrame& frame);
+  void remember_grounded(bool landing);  // Full flight: landed neighbors.
 
   AgentConfig config_;
   NeighborTracker tracker_;
@@ -134,6 +138,8 @@ class Onboard {
   double lidar_good_t_s_ = -1e300;       // Time of the last usable scan.
   std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
   std::vector<int> neighbor_ids_;                    // Their IDs (parallel to neighbors_).
+  struct Grounded { int id; Vec3 p_W; };
+  std::vector<Grounded> grounded_;                   // Neighbors seen resting on the ground (full flight).
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
   int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).

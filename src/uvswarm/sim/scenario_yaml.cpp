@@ -28,6 +28,7 @@ namespace {
 constexpr double kInf = MapReader::kInf;
 // Obstacles inflated by 0.2 m onboard: no trunk contact in 400 runs (docs/swarm_model.md).
 constexpr double kDefaultObstacleMargin_m = 0.2;
+constexpr double kFullFlightGoalMargin_m = 1.0;  // swarm.goal_margin at the full flight level (docs/scenarios.md).
 constexpr bool kExclusive = true;
 
 void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& forest,
@@ -156,6 +157,8 @@ void read_swarm(MapReader& r, Scenario& s) {
   else sw.goals_W = r.vec3_list("goals");
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
   sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
+  sw.agent.goal_margin_m = r.number("goal_margin", -1.0, 0.0, kInf);  // -1: the flight level's default (resolved later)
+  if (!r.has("goal_margin")) sw.agent.goal_margin_m = -1.0;
   sw.agent.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
   if (!r.has("altitude_band")) sw.agent.altitude_band_m = -1.0;
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
@@ -277,6 +280,7 @@ void read_flight(std::optional<MapReader> r, Scenario& s) {
   s.flight.land = r->boolean("land", s.flight.land);
   s.flight.trajectory_lead_s = r->number("trajectory_lead", s.flight.trajectory_lead_s, 0.0, 10.0, kExclusive);
   s.flight.braking_margin = r->number("braking_margin", s.flight.braking_margin, 0.0, 10.0);
+  s.flight.approach_decel = r->number("approach_decel", s.flight.approach_decel, 0.0, 1.0);
   if (s.flight.model == FlightModel::kFull) {
     try {
       s.flight.airframe = flight::airframe_by_name(s.flight.airframe_name);
@@ -380,6 +384,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.swarm.agent.goals_W = s.swarm.goals_W;
 
   s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
+  // With GNSS (full flight) the own estimate is metres off: aim at the packing disc itself.
+  if (s.swarm.agent.goal_margin_m < 0.0) s.swarm.agent.goal_margin_m = s.flight.model == FlightModel::kFull ? kFullFlightGoalMargin_m : 0.0;
   if (s.swarm.agent.altitude_band_m < 0.0 && s.neighbors.model != NeighborModel::kUvdar &&
       s.neighbors.model != NeighborModel::kUvdarPoints)
     s.swarm.agent.altitude_band_m = 0.0;
@@ -413,6 +419,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     fc->land = s.flight.land;
     fc->trajectory_lead_s = s.flight.trajectory_lead_s;
     fc->braking_margin_factor = s.flight.braking_margin;
+    fc->approach_decel_fraction = s.flight.approach_decel;
     s.swarm.agent.flight = std::move(fc);
   }
 
