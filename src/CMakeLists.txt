@@ -66,8 +66,15 @@ add_library(uvswarm_sim
 target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
-add_executable(uvswarm cli/main.cpp cli/output_dir.cpp)
+add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp)
 # OpenCV only here (reading image files for `uvdar-detect`), never in the libraries.
 target_link_libraries(uvswarm PRIVATE uvswarm_sim uvswarm_uvdar CLI11::CLI11 opencv_core opencv_imgcodecs)
 target_include_directories(uvswarm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(uvswarm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# `uvswarm view`: the replay viewer's static HTTP server (cli/view.hpp), a library so test_cli can test
+# it. The viewer's files are found in the source tree's viewer/ (UVSWARM_VIEWER_DIR overrides it).
+add_library(uvswarm_cli_view cli/view.cpp)
+target_link_libraries(uvswarm_cli_view PUBLIC uvswarm_world CLI11::CLI11 Threads::Threads)
+target_compile_definitions(uvswarm_cli_view PRIVATE UVSWARM_VIEWER_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/viewer")
+target_link_libraries(uvswarm PRIVATE uvswarm_cli_view)

@@ -27,7 +27,20 @@ uvswarm_module_tests(lidar uvswarm_lidar uvswarm_world)  # world: Rng for the sc
 uvswarm_module_tests(flight uvswarm_flight)
 uvswarm_module_tests(agent uvswarm_agent)
 uvswarm_module_tests(sim uvswarm_sim)
-uvswarm_module_tests(cli uvswarm_sim nlohmann_json::nlohmann_json)
+uvswarm_module_tests(cli uvswarm_sim nlohmann_json::nlohmann_json uvswarm_cli_view)
 if(TARGET test_cli)
   add_dependencies(test_cli uvswarm)
 endif()
+
+# tools/report/report.py --quick (the figures and RESULTS.md of `make figures`) into a temporary
+# directory, its numbers checked against the run files: tests/tools/report_test.py. Skipped (77) when
+# Debian's /usr/bin/python3 lacks matplotlib.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME tools.report_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_test.py
+           $<TARGET_FILE:uvswarm>)
+  set_tests_properties(tools.report_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
+# The replay viewer in a browser (not GoogleTest: a Node.js script).
+add_subdirectory(viewer)

@@ -16,8 +16,10 @@
 #include <iostream>
 #include <thread>
 
+#include "figure_data.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
+#include "view.hpp"
 #include "uvswarm/sim/lidar_eval.hpp"
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -418,6 +420,7 @@ int main(int argc, char** argv) {
       "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
       "  uvswarm uvdar-eval --out results/uvdar_eval --seed 1\n"
       "  uvswarm lidar-eval --out results/lidar_eval --seed 1\n"
+      "  uvswarm view results/forest_9      # replay in the browser: open the printed address\n"
       "Exit status: 0 when the run completed (collisions are results), 2 on bad input\n"
       "(one line: file:line:col: message), 1 when the output could not be written.");
   app.set_version_flag("--version", "uvswarm 0.1");
@@ -486,6 +489,12 @@ int main(int argc, char** argv) {
   lidar_eval->footer("\nHalf the layouts are walls only, half forests of trunks with walls; scans from random poses\n"
                      "(tilt up to 0.05 rad) with the RPLiDAR A3 model. Fields of lidar_eval.json: docs/lidar.md.");
 
+  FigureDataOptions figure_data;  // `figure-data` (figure_data.hpp)
+  add_figure_data_command(app, figure_data);
+
+  view::ViewOptions view_options;  // `view` (view.hpp)
+  view::add_view_command(app, view_options);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -507,6 +516,8 @@ int main(int argc, char** argv) {
       return cmd_run(scenario, out, seed, sets, quiet, threads);
     }
     if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
+    if (*view_options.command) return view::cmd_view(view_options.dir, view_options.port, g_interrupted);
+    if (*figure_data.command) return run_figure_data_command(figure_data);
     if (*lidar_eval) {
       const auto seeds = parse_seeds(lidar_seed);
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + lidar_seed + ": give one seed");

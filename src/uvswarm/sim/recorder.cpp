@@ -4,6 +4,10 @@
 #include <limits>
 #include <stdexcept>
 
+#include "uvswarm/uvdar/blink.hpp"
+#include "uvswarm/uvdar/camera_model.hpp"
+#include "uvswarm/uvdar/camera_rig.hpp"
+
 namespace uvswarm::sim {
 
 namespace {
@@ -198,8 +202,25 @@ nlohmann::ordered_json world_json(const Scenario& s) {
                      {"height", w.height_m}});
   for (const auto& p : s.swarm.start.positions_W) starts.push_back({p.x(), p.y(), p.z()});
   for (const auto& g : s.swarm.goals_W) goals.push_back({g.x(), g.y(), g.z()});
-  return {{"cylinders", cyl}, {"walls", walls}, {"start_positions", starts}, {"goals", goals},
-          {"goal_radius_m", s.swarm.goal_radius_m}, {"body_radius_m", s.swarm.body_radius_m}};
+  json j = {{"cylinders", cyl}, {"walls", walls}, {"start_positions", starts}, {"goals", goals},
+            {"goal_radius_m", s.swarm.goal_radius_m}, {"body_radius_m", s.swarm.body_radius_m}};
+  // For the replay viewer (docs/viewer.md): each UAV's blink code (the IDs of neighbors.csv and
+  // uv.csv) and the cameras of uv.csv's `camera` column, in order, with their optical axis in B.
+  const auto& u = s.neighbors.uvdar;
+  if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints) {
+    const uvdar::Codebook book =
+        u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
+    json ids = json::array(), cams = json::array();
+    for (int i = 0; i < s.swarm.count; ++i) ids.push_back(i % book.size());  // UvSensorSim::id_of
+    for (const auto& m : uvdar::camera_rig(u.cameras)) {
+      const Vec3 axis_B = m.R_BC.col(2);
+      cams.push_back({{"name", m.name}, {"axis_B", {axis_B.x(), axis_B.y(), axis_B.z()}},
+                      {"t_B_m", {m.t_BC_m.x(), m.t_BC_m.y(), m.t_BC_m.z()}}});
+    }
+    const uvdar::OcamModel& cam = uvdar::default_camera();
+    j["uvdar"] = {{"ids", ids}, {"cameras", cams}, {"image_width_px", cam.width_px}, {"image_height_px", cam.height_px}};
+  }
+  return j;
 }
 
 void flatten_json(const nlohmann::ordered_json& j, const std::string& prefix,
