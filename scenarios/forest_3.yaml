@@ -16,6 +16,10 @@ swarm:
   start: {center: [12.8, 7.0, 3.0], radii: [3.0, 3.0, 1.0], min_spacing: 3.0}
   goal: [-50.0, 25.0, 3.0]
 perception:
-  neighbors: {model: ideal}
-  obstacles: {model: known}
-flight: {model: kinematic}
+  # The complete system of the paper's figure 5 (docs/scenarios.md): neighbors seen in rendered UV
+  # frames, obstacles from the UAV's own 2D laser, the 6-DoF flight stack. The cheaper levels are one
+  # --set away: perception.neighbors.model=ideal|noisy|uvdar-points, perception.obstacles.model=known,
+  # flight.model=kinematic.
+  neighbors: {model: uvdar}
+  obstacles: {model: lidar}
+flight: {model: full}

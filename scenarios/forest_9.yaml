@@ -16,8 +16,10 @@ swarm:
   start: {center: [-15.5, 0.0, 5.0], radii: [6.0, 10.0, 2.5], min_spacing: 4.0}
   goal: [20.0, 0.0, 5.0]
 perception:
-  # Direct localization with the noise of the foundation issue's noisy level (UVDAR-like):
-  # --set perception.neighbors.model=ideal for the truth within range.
-  neighbors: {model: noisy, sigma_r: 0.3, sigma_azimuth: 0.05}
-  obstacles: {model: known}
-flight: {model: kinematic}
+  # The complete system of the paper's figure 5 (docs/scenarios.md): neighbors seen in rendered UV
+  # frames, obstacles from the UAV's own 2D laser, the 6-DoF flight stack. The cheaper levels are one
+  # --set away: perception.neighbors.model=ideal|noisy|uvdar-points, perception.obstacles.model=known,
+  # flight.model=kinematic.
+  neighbors: {model: uvdar}
+  obstacles: {model: lidar}
+flight: {model: full}

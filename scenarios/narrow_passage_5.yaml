@@ -11,6 +11,10 @@ swarm:
   start: {center: [6.0, 3.0, 5.0], radii: [4.5, 4.5, 1.5], min_spacing: 3.0}
   goal: [30.0, 0.0, 5.0]
 perception:
-  neighbors: {model: ideal}
-  obstacles: {model: known}
-flight: {model: kinematic}
+  # The complete system of the paper's figure 5 (docs/scenarios.md): neighbors seen in rendered UV
+  # frames, obstacles from the UAV's own 2D laser, the 6-DoF flight stack. The cheaper levels are one
+  # --set away: perception.neighbors.model=ideal|noisy|uvdar-points, perception.obstacles.model=known,
+  # flight.model=kinematic.
+  neighbors: {model: uvdar}
+  obstacles: {model: lidar}
+flight: {model: full}

@@ -12,6 +12,10 @@ swarm:
     - [0.0, 30.0, 5.0]
     - [0.0, 0.0, 5.0]
 perception:
-  neighbors: {model: ideal}
-  obstacles: {model: known}
-flight: {model: kinematic}
+  # The complete system of the paper's figure 5 (docs/scenarios.md): neighbors seen in rendered UV
+  # frames, obstacles from the UAV's own 2D laser, the 6-DoF flight stack. The cheaper levels are one
+  # --set away: perception.neighbors.model=ideal|noisy|uvdar-points, perception.obstacles.model=known,
+  # flight.model=kinematic.
+  neighbors: {model: uvdar}
+  obstacles: {model: lidar}
+flight: {model: full}

@@ -9,6 +9,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 scenarios=(narrow_passage_5 wall_6 forest_9 forest_3 open_4)
+# The shipped scenarios default to uvdar + lidar + full flight; these tables are of the foundation's levels.
+cheap=(--set perception.obstacles.model=known --set flight.model=kinematic)
 noisy=(--set perception.neighbors.model=noisy --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05)
 
 summarize() {  # label1 label2 sweep.csv
@@ -30,9 +32,9 @@ PY
 echo "| scenario | neighbors | collisions | min UAV distance (m) | min obstacle distance (m) | goals reached | time to goal, mean / max (s) | mean UAV distance (m) |"
 echo "|---|---|---|---|---|---|---|---|"
 for s in "${scenarios[@]}"; do
-  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" --set perception.neighbors.model=ideal --quiet --out "$work/$s-ideal"
+  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" "${cheap[@]}" --set perception.neighbors.model=ideal --quiet --out "$work/$s-ideal"
   summarize "$s" ideal "$work/$s-ideal/sweep.csv"
-  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" "${noisy[@]}" --quiet --out "$work/$s-noisy"
+  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" "${cheap[@]}" "${noisy[@]}" --quiet --out "$work/$s-noisy"
   summarize "$s" noisy "$work/$s-noisy/sweep.csv"
 done
 echo
@@ -41,7 +43,7 @@ echo
 echo "| scenario | neighbors | collisions | min UAV distance (m) | min obstacle distance (m) | goals reached | time to goal, mean / max (s) | mean UAV distance (m) |"
 echo "|---|---|---|---|---|---|---|---|"
 for s in "${scenarios[@]}"; do
-  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" --set perception.neighbors.model=ideal \
+  "$uvswarm" sweep "$root/scenarios/$s.yaml" --seeds "$seeds" "${cheap[@]}" --set perception.neighbors.model=ideal \
     --set swarm.model.preset=printed --quiet --out "$work/$s-printed"
   summarize "$s" ideal "$work/$s-printed/sweep.csv"
 done

@@ -105,6 +105,7 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
   std::printf("  %.1f s simulated in %.2f s: %.1fx real time\n", j["sim_time_s"].get<double>(),
               j["wall_time_s"].get<double>(), j["realtime_factor"].is_null() ? 0.0 : j["realtime_factor"].get<double>());
   std::printf("results: %s/ (summary.json, metrics.csv, trajectories.csv, neighbors.csv, world.json)\n", dir.c_str());
+  std::printf("replay:  uvswarm view %s   (3D in the browser; figures: make figures)\n", dir.c_str());
 }
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,

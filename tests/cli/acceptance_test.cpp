@@ -21,6 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
+using uvswarm::cli::test_support::kCheapLevels;
 using uvswarm::cli::test_support::quick;
 
 using uvswarm::cli::test_support::read_csv;
@@ -48,7 +49,7 @@ class PaperScenario : public ::testing::TestWithParam<Case> {};
 TEST_P(PaperScenario, NoCollisionEveryGoalSafeSpacing) {
   const Case c = GetParam();
   const std::string seeds = quick() ? "1..2" : "1..10";
-  std::string args = "--seeds " + seeds + " --set perception.neighbors.model=ideal";
+  std::string args = "--seeds " + seeds + kCheapLevels;
   if (c.noisy)
     args += " --set perception.neighbors.model=noisy --set perception.neighbors.sigma_r=0.3"
             " --set perception.neighbors.sigma_azimuth=0.05";
@@ -72,14 +73,17 @@ INSTANTIATE_TEST_SUITE_P(Acceptance, PaperScenario,
                                            Case{"open_4", false}, Case{"open_4", true}),
                          [](const ::testing::TestParamInfo<Case>& p) { return p.param.scenario + (p.param.noisy ? "_noisy" : "_ideal"); });
 
-// forest_9 flies noisy neighbors by default (sigma_r 0.3 m, sigma_azimuth 0.05 rad); the grid
-// replaces sigma_r. A run's minimum distance is an extreme value that varies from seed to seed by
+// forest_9 with noisy neighbors (sigma_azimuth 0.05 rad), known obstacles and kinematic flight (the
+// foundation's levels; the shipped default is the complete system); the grid sets sigma_r. A run's minimum distance is an extreme value that varies from seed to seed by
 // more than the effect of a small sigma_r: with 5 seeds (the command) the means are 2.65,
 // 2.85, 2.88, 2.70 m; with 40 they are 2.92, 2.92, 2.79, 2.65 m.
 TEST(Figure11Trend, MinDistanceFallsAsRangeNoiseGrows) {
   if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: the trend needs the full seed set";
   constexpr int kSeeds = 40;
-  const auto rows = sweep("forest_9", "--grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..40", "trend");
+  const auto rows = sweep("forest_9",
+                          "--grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..40" + kCheapLevels +
+                              " --set perception.neighbors.model=noisy --set perception.neighbors.sigma_azimuth=0.05",
+                          "trend");
   ASSERT_EQ(rows.size(), 4u * kSeeds);
   std::map<double, double> mean;
   for (const Row& r : rows)

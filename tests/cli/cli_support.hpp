@@ -24,6 +24,12 @@ inline bool quick() {
   return q != nullptr && std::string(q) == "1";
 }
 
+/// The shipped scenarios default to the complete system (uvdar neighbors, lidar obstacles, full
+/// flight). A test about one level pins the others to the cheap ones with this, then sets its own
+/// (a later --set of a key wins).
+inline const std::string kCheapLevels =
+    " --set perception.neighbors.model=ideal --set perception.obstacles.model=known --set flight.model=kinematic";
+
 /// One row of a `uvswarm sweep` CSV: column name -> cell.
 using Row = std::map<std::string, std::string>;
 

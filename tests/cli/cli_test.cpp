@@ -169,9 +169,12 @@ TEST(Cli, RunWritesTheResultsAndASummaryWithEveryField) {
   EXPECT_LE(std::abs(j["order"].get<double>()), 1.0 + 1e-9);
   EXPECT_TRUE(j["deviation_energy"].is_number());
   ASSERT_TRUE(j["perception"].is_object());
-  EXPECT_EQ(j["perception"]["neighbors"], "ideal");
-  EXPECT_EQ(j["perception"]["obstacles"], "known");
-  EXPECT_EQ(j["flight"], "kinematic");
+  // The shipped scenarios default to the complete system (issue 6).
+  EXPECT_EQ(j["perception"]["neighbors"], "uvdar");
+  EXPECT_EQ(j["perception"]["obstacles"], "lidar");
+  EXPECT_EQ(j["flight"], "full");
+  for (const char* f : {"neighbors.csv", "uv.csv", "world.json"})
+    EXPECT_TRUE(fs::is_regular_file(target / f)) << f;
 
   // CSV headers, and one trajectory row per agent per sample.
   const auto traj = lines_of(read_file(target / "trajectories.csv"));

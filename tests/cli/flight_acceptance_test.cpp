@@ -26,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
+using uvswarm::cli::test_support::kCheapLevels;
 using uvswarm::cli::test_support::quick;
 
 using uvswarm::cli::test_support::read_csv;
@@ -38,7 +39,7 @@ TEST_P(FullFlightAcceptance, NoUavContactTakeOffAndLanding) {
   const std::string scenario = GetParam();
   const fs::path out = fs::path(::testing::TempDir()) / ("flight-acceptance-" + scenario);
   const std::string cmd = std::string(UVSWARM_CLI) + " sweep " + kSourceDir + "/scenarios/" + scenario +
-                          ".yaml --seeds " + (quick() ? "1" : "1..3") +
+                          ".yaml --seeds " + (quick() ? "1" : "1..3") + kCheapLevels +
                           " --jobs 2 --set flight.model=full --set perception.neighbors.model=noisy"
                           " --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05"
                           " --quiet --out " + out.string();

@@ -25,7 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 const std::string kLidarNoisy =
-    " --set perception.obstacles.model=lidar --set perception.neighbors.model=noisy"
+    uvswarm::cli::test_support::kCheapLevels + " --set perception.obstacles.model=lidar --set perception.neighbors.model=noisy"
     " --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05";
 
 using uvswarm::cli::test_support::quick;

@@ -25,11 +25,12 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 
+using uvswarm::cli::test_support::kCheapLevels;
 using uvswarm::cli::test_support::quick;
 
 nlohmann::json summary_of_run(const std::string& args, const std::string& tag, const std::string& scenario = "open_4") {
   const fs::path out = fs::path(::testing::TempDir()) / ("uvdar-acceptance-" + tag);
-  const std::string cmd = std::string(UVSWARM_CLI) + " run " + kSourceDir + "/scenarios/" + scenario + ".yaml " + args +
+  const std::string cmd = std::string(UVSWARM_CLI) + " run " + kSourceDir + "/scenarios/" + scenario + ".yaml" + kCheapLevels + " " + args +
                           " --quiet --threads 2 --out " + out.string();
   const int status = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;

@@ -44,7 +44,10 @@ fs::path record(const std::string& name, const std::vector<std::string>& sets) {
   const fs::path dir = fs::temp_directory_path() / ("uvswarm_recorder_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml", sets);
+  // The cheap levels under the one being recorded (the shipped scenarios default to the complete system).
+  std::vector<std::string> all = {"perception.neighbors.model=ideal", "perception.obstacles.model=known", "flight.model=kinematic"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml", all);
   Simulator sim(s, 2);
   CsvRecorder rec(dir.string(), s);
   sim.run(&rec);

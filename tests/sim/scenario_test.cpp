@@ -68,6 +68,17 @@ TEST(Scenario, EveryShippedScenarioLoads) {
   EXPECT_GE(n, 6) << "scenarios/ holds the paper's scenarios";
 }
 
+TEST(Scenario, PaperScenariosDefaultToTheCompleteSystem) {
+  // Issue 6: a newcomer's first run is the paper's figure 5 (UV vision, the laser, the flight stack).
+  for (const char* name : {"narrow_passage_5", "wall_6", "forest_9", "forest_3", "open_4"}) {
+    const Scenario s = load_scenario(kSourceDir + "/scenarios/" + name + ".yaml", {});
+    EXPECT_EQ(s.neighbors.model, NeighborModel::kUvdar) << name;
+    EXPECT_EQ(s.obstacles.model, ObstacleModel::kLidar) << name;
+    EXPECT_EQ(s.flight.model, FlightModel::kFull) << name;
+    EXPECT_TRUE(s.warnings.empty()) << name << ": " << (s.warnings.empty() ? "" : s.warnings.front());
+  }
+}
+
 TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
   const Scenario s = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
   ASSERT_GT(s.forest_requested, 0);
@@ -216,8 +227,8 @@ TEST(Scenario, FullFlightSpacesTheStartPositionsOnTheGround) {
   // The full level takes off from the spots below the start positions: their spacing is horizontal
   // there (forest_9 seed 3 had two spots 1.24 m apart under positions 3 m apart in 3D).
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const Scenario kin = load_scenario(kForest9, {}, seed);
-    const Scenario full = load_scenario(kForest9, {"flight.model=full"}, seed);
+    const Scenario kin = load_scenario(kForest9, {"flight.model=kinematic", "perception.neighbors.model=noisy"}, seed);
+    const Scenario full = load_scenario(kForest9, {"flight.model=full", "perception.neighbors.model=noisy"}, seed);
     const auto min_horizontal = [](const Scenario& s) {
       double d = 1e9;
       const auto& p = s.swarm.start.positions_W;
@@ -244,7 +255,7 @@ TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
   EXPECT_TRUE(s.neighbors.uvdar.sun);
   EXPECT_EQ(s.neighbors.uvdar.led_layout.name, "quadrotor");
   // Without UVDAR the agent has no pipeline.
-  EXPECT_FALSE(load_scenario(kOpen4, {}).swarm.agent.uvdar != nullptr);
+  EXPECT_FALSE(load_scenario(kOpen4, {"perception.neighbors.model=noisy"}).swarm.agent.uvdar != nullptr);
   EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar != nullptr);
 }
 
@@ -389,7 +400,7 @@ namespace {
 
 TEST(ScenarioWarnings, NoiseSetOnTheCommandLineForIdealNeighborsIsReported) {
   const std::string open4 = std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml";
-  const Scenario s = load_scenario(open4, {"perception.neighbors.sigma_r=1"});
+  const Scenario s = load_scenario(open4, {"perception.neighbors.model=ideal", "perception.neighbors.sigma_r=1"});
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_EQ(s.warnings[0],
             "'perception.neighbors.sigma_r' has no effect with model 'ideal' (set perception.neighbors.model=noisy to use it)");

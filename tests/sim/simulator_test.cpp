@@ -75,7 +75,8 @@ TEST(Simulator, StepLoopDoesNotAllocateOnceWarm) {
 TEST(Simulator, UvdarLevelsAreBitIdenticalForOneAndTwoThreads) {
   for (const char* model : {"uvdar-points", "uvdar"}) {
     const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml",
-                                     {std::string("perception.neighbors.model=") + model});
+                                     {std::string("perception.neighbors.model=") + model,
+                                      "perception.obstacles.model=known", "flight.model=kinematic"});
     Simulator one(s, 1), two(s, 2);
     for (int k = 0; k < 300; ++k) {
       one.step();
@@ -93,15 +94,21 @@ TEST(Simulator, UvdarLevelsAreBitIdenticalForOneAndTwoThreads) {
 }
 
 TEST(Simulator, UvdarStepLoopDoesNotAllocateOnceWarm) {
-  for (const char* model : {"uvdar-points", "uvdar"}) {
-    const Scenario s = load_scenario(std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml",
-                                     {std::string("perception.neighbors.model=") + model});
-    Simulator sim(s, 2);
-    for (int k = 0; k < 500; ++k) sim.step();
-    const long before = g_allocations.load();
-    for (int k = 0; k < 300; ++k) sim.step();
-    EXPECT_EQ(g_allocations.load() - before, 0) << model;
-  }
+  // Alone (known obstacles, kinematic flight) and in the complete system (the shipped default).
+  for (const char* model : {"uvdar-points", "uvdar"})
+    for (const bool complete : {false, true}) {
+      const Scenario s = load_scenario(
+          std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml",
+          {std::string("perception.neighbors.model=") + model,
+           complete ? "perception.obstacles.model=lidar" : "perception.obstacles.model=known",
+           complete ? "flight.model=full" : "flight.model=kinematic"});
+      Simulator sim(s, 2);
+      // The full level takes off first (about 6 s); then swarming.
+      for (int k = 0; k < (complete ? 3000 : 500); ++k) sim.step();
+      const long before = g_allocations.load();
+      for (int k = 0; k < 300; ++k) sim.step();
+      EXPECT_EQ(g_allocations.load() - before, 0) << model << (complete ? " with lidar and full flight" : "");
+    }
 }
 
 TEST(Simulator, LidarLevelIsBitIdenticalAndDoesNotAllocateOnceWarm) {

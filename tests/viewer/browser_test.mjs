@@ -47,8 +47,11 @@ if (!fs.existsSync(cli)) fatal(`no CLI at ${cli}`);
 // 1. A short run with UVDAR neighbors (marker points), so that uv.csv has camera samples.
 fs.mkdirSync(out, { recursive: true });
 const runDir = path.join(out, 'run_open_4');
+// The cheap obstacle and flight levels (the shipped scenarios default to lidar and full flight): this
+// test is about the viewer, and kinematic UAVs swarm from the first second.
 const rec = spawnSync(cli, ['run', 'scenarios/open_4.yaml', '--set', 'duration=15', '--set',
-  'perception.neighbors.model=uvdar-points', '--out', runDir, '--quiet'], { cwd: source, encoding: 'utf8' });
+  'perception.neighbors.model=uvdar-points', '--set', 'perception.obstacles.model=known', '--set',
+  'flight.model=kinematic', '--out', runDir, '--quiet'], { cwd: source, encoding: 'utf8' });
 if (rec.status !== 0) fatal(`uvswarm run failed (${rec.status}): ${rec.stderr}`);
 const summary = JSON.parse(fs.readFileSync(path.join(runDir, 'summary.json'), 'utf8'));
 const world = JSON.parse(fs.readFileSync(path.join(runDir, 'world.json'), 'utf8'));

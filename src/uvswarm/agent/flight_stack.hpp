@@ -64,7 +64,7 @@ struct FlightStackConfig {
   /// so that, braking at this fraction of a_max after `approach_latency_s`, the UAV stops
   /// `approach_clearance_m` from the obstacle's surface (tangential motion is untouched, so gaps stay
   /// open). 0: off. Onboard::run_model; docs/flight.md, "Integration".
-  double approach_decel_fraction = 0.0;
+  double approach_decel_fraction = 0.5;
   double approach_latency_s = 0.3;          ///< s (>= 0).
   double approach_clearance_m = 0.8;        ///< m (>= 0).
   /// The same for neighbors: the closing speed toward each is capped (each UAV takes half) so that

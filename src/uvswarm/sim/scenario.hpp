@@ -91,7 +91,7 @@ struct FlightParams {
   bool land = true;                    ///< Land after the final goal was reached and dwelt at.
   double trajectory_lead_s = 0.7;      ///< The MPC's reference follows the model's velocity this long, s (agent/flight_stack.hpp).
   double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/flight_stack.hpp).
-  double approach_decel = 0.0;         ///< Approach-speed cap toward obstacles: braking at this x a_max (0: off; agent/flight_stack.hpp).
+  double approach_decel = 0.5;         ///< Approach-speed cap toward obstacles and neighbors: braking at this x a_max (0: off; agent/flight_stack.hpp).
 };
 
 /// Start of the swarm: explicit positions, or a random region with a minimum spacing.

@@ -69,7 +69,10 @@ Simulator::Simulator(const Scenario& sc, int threads)
   if (sc.neighbors.model == NeighborModel::kUvdar || sc.neighbors.model == NeighborModel::kUvdarPoints) {
     uv_obstacles_ = std::make_unique<ObstacleIndex>(sc.world, sc.neighbors.uvdar.max_range_m + 1.0);
     uv_ = std::make_unique<UvSensorSim>(sc, *uv_obstacles_);
-    for (auto& f : frames_) f.uv.resize(static_cast<std::size_t>(uv_->cameras()));
+    for (auto& f : frames_) {
+      f.uv.resize(static_cast<std::size_t>(uv_->cameras()));
+      for (auto& cam : f.uv) cam.points.reserve(256);  // uvdar-points: no frame allocates.
+    }
   }
   if (sc.obstacles.model == ObstacleModel::kLidar) {
     lidar_ = std::make_unique<LidarSensorSim>(sc, obstacles_);

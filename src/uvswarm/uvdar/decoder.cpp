@@ -37,6 +37,9 @@ BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::mov
   offset_.push_back(static_cast<int>(patterns_.size()));
   tracks_.reserve(static_cast<std::size_t>(params_.max_tracks));
   pairs_.reserve(1024);
+  // Scratch sized for the busiest frames up front, so no frame allocates (a new maximum of points would).
+  track_hit_.reserve(static_cast<std::size_t>(params_.max_tracks));
+  point_used_.reserve(1024);
 }
 
 int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
