@@ -53,6 +53,10 @@ TEST_P(FullFlightAcceptance, NoUavContactTakeOffAndLanding) {
     EXPECT_EQ(r.at("flight"), "full") << where;
     EXPECT_EQ(r.at("perception.neighbors"), "noisy") << where;
     EXPECT_EQ(r.at("collisions.uav_uav"), "0") << where;
+    // Since the approach-speed cap (flight.approach_decel): no obstacle contact either, and every goal
+    // (these seeds; docs/flight.md has all 50 runs and the goals that are still missed elsewhere).
+    EXPECT_EQ(r.at("collisions.uav_obstacle"), "0") << where;
+    EXPECT_EQ(std::stod(r.at("goal_reached_fraction")), 1.0) << where;
     EXPECT_GE(std::stod(r.at("min_uav_distance_m")), 1.5) << where;
     EXPECT_EQ(r.at("flight_stack.took_off"), r.at("agents")) << where;
     EXPECT_EQ(r.at("flight_stack.landed"), r.at("agents")) << where;
