@@ -2,6 +2,8 @@
 // instant, and camera rows that the viewer and the figures can trust.
 #include "uvswarm/sim/recorder.hpp"
 
+#include "../cli/cli_support.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,27 +20,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using Rows = std::vector<std::map<std::string, std::string>>;
-
-Rows read_csv(const fs::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
-  Rows rows;
-  while (std::getline(in, line)) {
-    std::map<std::string, std::string> row;
-    std::stringstream ss(line);
-    for (const std::string& h : header) {
-      std::string cell;
-      std::getline(ss, cell, ',');
-      row[h] = cell;
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
+using cli::test_support::read_csv;  // The CLI tests' sweep.csv reader reads any of the run's CSV files.
+using Rows = std::vector<cli::test_support::Row>;
 
 fs::path record(const std::string& name, const std::vector<std::string>& sets) {
   const fs::path dir = fs::temp_directory_path() / ("uvswarm_recorder_" + name);

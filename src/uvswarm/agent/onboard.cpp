@@ -112,6 +112,16 @@ const Command& Onboard::step(const SensorFrame& frame) {
   return command_;
 }
 
+template <class F>
+void Onboard::for_each_track(double tracker_coast_s, F&& f) const {
+  if (pipeline_) {
+    for (const uvdar::NeighborTrack& t : filter_.tracks())
+      if (filter_.is_confirmed(t)) f(t.id, t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
+  } else {
+    for (const Track& t : tracker_.tracks()) f(t.id, t.p_W, t.v_W, t.t_s, tracker_coast_s);
+  }
+}
+
 void Onboard::remember_grounded(bool landing) {
   // Neighbors last seen low (landing, landed, or not yet taken off) are remembered where they were
   // seen: a UAV that lands stays put, and once we descend near it, it is below our cameras' view. One
@@ -126,19 +136,11 @@ void Onboard::remember_grounded(bool landing) {
       grounded_.erase(it);
     }
   };
-  if (pipeline_) {
-    for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) consider(t.id, t.p_W);
-  } else {
-    for (const Track& t : tracker_.tracks()) consider(t.id, t.p_W);
-  }
+  for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3&, double, double) { consider(id, p_W); });
   if (!landing) return;
   // While landing they count as neighbors (at our own height, like the others), unless tracked now.
   for (const Grounded& g : grounded_) {
-    bool tracked = false;
-    for (std::size_t k = 0; k < neighbors_.size() && !tracked; ++k)
-      tracked = neighbor_ids_[k] == g.id;
-    if (tracked) continue;
+    if (std::find(neighbor_ids_.begin(), neighbor_ids_.end(), g.id) != neighbor_ids_.end()) continue;
     Vec3 x_H = unrotate_yaw(own_.yaw_rad, g.p_W - own_.p_W);
     x_H.z() = 0.0;
     if (x_H.norm() > config_.model.neighbor_radius_m) continue;
@@ -151,16 +153,10 @@ void Onboard::extract_obstacles(const SensorFrame& frame) {
   // Our neighbor estimates at the scan's time, in H: their returns are not obstacles.
   const OwnState& own = own_;
   neighbors_scan_H_.clear();
-  auto add = [&](const Vec3& p_W, const Vec3& v_W, double t_s, double coast_s) {
+  for_each_track(1.0, [&](int, const Vec3& p_W, const Vec3& v_W, double t_s, double coast_s) {
     const Vec3 p_now_W = p_W + v_W * std::clamp(frame.scan.t_s - t_s, 0.0, coast_s);
     neighbors_scan_H_.push_back(unrotate_yaw(own.yaw_rad, p_now_W - own.p_W));
-  };
-  if (pipeline_) {
-    for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) add(t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
-  } else {
-    for (const Track& t : tracker_.tracks()) add(t.p_W, t.v_W, t.t_s, 1.0);
-  }
+  });
   // Height above the ground: the odometry's z (the ground is z = 0 of W at this level).
   const lidar::ScanStats& st = extractor_->extract(frame.scan, own.p_W.z(), neighbors_scan_H_);
   ++lidar_counts_.scans;
@@ -210,12 +206,7 @@ void Onboard::run_model(const SensorFrame& frame) {
     neighbors_.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W)});
     neighbor_ids_.push_back(id);
   };
-  if (pipeline_) {
-    for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) add_neighbor(t.id, t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
-  } else {
-    for (const Track& t : tracker_.tracks()) add_neighbor(t.id, t.p_W, t.v_W, t.t_s, std::numeric_limits<double>::infinity());
-  }
+  for_each_track(std::numeric_limits<double>::infinity(), add_neighbor);
   if (flight_) remember_grounded(landing);
 
   // Obstacles: virtual swarm particles (eqs. (10)-(13)).
@@ -287,14 +278,14 @@ void Onboard::run_model(const SensorFrame& frame) {
     const FlightStackConfig& fc = *config_.flight;
     const double a = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
     const double t = fc.approach_latency_s;
+    // Largest approach speed s with s t + s^2 / (2 a) <= room: latency, then braking at a.
+    auto stopping_speed = [&](double room_m) { return a * (std::sqrt(t * t + 2.0 * std::max(0.0, room_m) / a) - t); };
     auto cap = [&](Vec3 toward_H, double surface_m) {
       toward_H.z() = 0.0;
       const double n = toward_H.norm();
       if (n <= 1e-9) return;
       toward_H /= n;
-      // Largest s with s t + s^2 / (2 a) <= room: latency, then braking at a.
-      const double room = std::max(0.0, surface_m - fc.approach_clearance_m);
-      const double s_max = a * (std::sqrt(t * t + 2.0 * room / a) - t);
+      const double s_max = stopping_speed(surface_m - fc.approach_clearance_m);
       const double s = v_H.dot(toward_H);
       if (s > s_max) v_H -= (s - s_max) * toward_H;
     };
@@ -304,8 +295,7 @@ void Onboard::run_model(const SensorFrame& frame) {
       const double d = nb.x_m.norm();
       if (d <= 1e-9) return;
       const Vec3 n = nb.x_m / d;
-      const double room = std::max(0.0, d - fc.approach_neighbor_clearance_m);
-      const double s_max = a * (std::sqrt(t * t + 2.0 * room / a) - t);
+      const double s_max = stopping_speed(d - fc.approach_neighbor_clearance_m);
       // The neighbor's own velocity (the printed eq. (2) keeps v_j - 2 v_i instead).
       const Vec3 v_j = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted ? Vec3(nb.v_mps + 2.0 * v_i_H)
                                                                                            : nb.v_mps;
