@@ -65,8 +65,10 @@ void CsvRecorder::on_sample(const Simulator& sim) {
       int j = -1;
       Vec3 t_H = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
       double best = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < n; ++c) {
-        if (c == i || (uv ? uv->id_of(c) != ids[k] : c != ids[k])) continue;
+      // Candidates: agent ids[k], and with UVDAR every agent whose code is ids[k] (agent index mod codes).
+      const int stride = uv ? uv->codebook().size() : n;
+      for (int c = ids[k]; c >= 0 && c < n; c += stride) {
+        if (c == i) continue;
         const Vec3 rel_H = geometry::unrotate_yaw(s.yaw_rad[static_cast<std::size_t>(i)], s.p_W[static_cast<std::size_t>(c)] - s.p_W[static_cast<std::size_t>(i)]);
         const double d = (rel_H - x_H).squaredNorm();
         if (d < best) { best = d; j = c; t_H = rel_H; }
