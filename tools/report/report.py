@@ -1073,14 +1073,16 @@ def main():
         table.append(("UVDAR in a moving swarm: azimuth RMSE (rad)", f2(PAPER["uvdar_rmse_azimuth_rad"]),
                       f2(f12["azimuth"]["rmse"], 3), "same",
                       diff_sentence(f12["azimuth"]["rmse"], PAPER["uvdar_rmse_azimuth_rad"], "rad",
-                                    "bearing comes from marker centroids at ~0.2 px in our images, and the heading "
-                                    "estimate at the full flight level is good to a few hundredths of a radian.",
+                                    "bearing comes from sub-pixel marker centroids in images without blur or lens "
+                                    "error, and the full flight level's heading estimate (AHRS and estimator) adds "
+                                    "little yaw error.",
                                     cause_uv)))
         table.append(("UVDAR in a moving swarm: 3D position RMSE (m)", f2(PAPER["uvdar_rmse_position_m"]),
                       f2(f12["position"]["rmse"], 3), "same",
                       diff_sentence(f12["position"]["rmse"], PAPER["uvdar_rmse_position_m"], "m", cause_uv, cause_uv)))
-        cause_rtk = ("our target flies a smooth path at ~0.5 m/s and the images are simulated; the paper's RTK "
-                     "reference is good to 2 cm, so there the difference is UVDAR's own error in real images.")
+        cause_rtk = ("our target flies a smooth prescribed path (%s) and the images are simulated; the paper's RTK "
+                     "reference is good to 2 cm (the paper's figure), so there the difference is UVDAR's own error in "
+                     "real images." % f13["path"])
         table.append(("one UAV vs a ground camera: 3D RMSE (m)", f2(PAPER["rtk_rmse_3d_m"]),
                       f2(f13["track_rmse_3d_m"], 3), "`figure-data fig13`, %.0f s, track" % f13["duration_s"],
                       diff_sentence(f13["track_rmse_3d_m"], PAPER["rtk_rmse_3d_m"], "m", cause_rtk, cause_rtk)))
@@ -1110,9 +1112,11 @@ def main():
             sent += "; the worst seed's minimum %s (%s → %s m). " % (
                 "falls" if w_last < w_first else "does not fall", f2(w_first), f2(w_last))
             if not (change < -2 * se and slope < 0):
-                sent += ("Our UAVs smooth the noisy detections with an alpha-beta filter per neighbor (alpha 0.5, "
-                         "beta 0.1: docs/scenarios.md, swarm.tracker) and the MPC smooths the commands, so zero-mean "
-                         "noise mostly averages out; it shows in the worst case, not in the mean.")
+                sent += ("Our UAVs smooth the noisy detections with an alpha-beta filter per neighbor (docs/scenarios.md, "
+                         "swarm.tracker), the MPC smooths the commands and the approach-speed cap (flight.approach_decel) "
+                         "slows closing on a neighbor that looks near, so zero-mean noise does not bring UAVs closer on "
+                         "average%s; not investigated further." % (
+                             "; it shows in the worst case" if w_last < w_first else ""))
             table.append(("simulation: min distance against %s" % lab, "declines (exponentially)", ours,
                           "`sweep` forest_9, per-run minimum over %d seeds" % r["seeds"], sent))
 
