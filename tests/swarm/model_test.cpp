@@ -412,6 +412,46 @@ TEST(CirculationSide, ChoosesAndHoldsASide) {
   EXPECT_EQ(circulation_side(0, a, {10, 5, 0}, true, p), 1);
 }
 
+TEST(CirculationSide, WallsKeepTheSideOutOfReachAndTurnToTheGoal) {
+  ModelParams p = hand_params();
+  p.obstacle_radius_m = 5.0;
+  p.circulation_side = CirculationSide::kGoal;
+  p.circulation_release_radius_m = 8.0;
+  auto wall = [](double x) { return std::vector<VirtualParticle>{{{x, 0, 0}, Vec3::Zero(), true}}; };
+  auto trunk = [](double x) { return std::vector<VirtualParticle>{{{x, 0, 0}, Vec3::Zero(), false}}; };
+  // A wall 6 m away (out of R_o, inside the release radius) with the goal behind it: held.
+  //   goal (10,1,0): cosine to the wall's direction 0.995 > 0.5.
+  EXPECT_EQ(circulation_side(-1, wall(6), {10, 1, 0}, true, p), -1);
+  EXPECT_EQ(circulation_side(1, wall(6), {10, 1, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(0, wall(6), {10, 1, 0}, true, p), 0);  // Nothing held: nothing chosen out of R_o.
+  // The goal no longer behind the wall (cosine 0), or the wall beyond the release radius: released.
+  EXPECT_EQ(circulation_side(-1, wall(6), {0, 10, 0}, true, p), 0);
+  EXPECT_EQ(circulation_side(-1, wall(9), {10, 1, 0}, true, p), 0);
+  EXPECT_EQ(circulation_side(-1, wall(6), {10, 1, 0}, false, p), 0);  // No goal.
+  // A trunk out of R_o releases at once, as a wall does with the release radius 0 (as printed).
+  EXPECT_EQ(circulation_side(-1, trunk(6), {10, 1, 0}, true, p), 0);
+  p.circulation_release_radius_m = 0.0;
+  EXPECT_EQ(circulation_side(-1, wall(6), {10, 1, 0}, true, p), 0);
+  // Inside R_o a wall's held side turns over when the goal lies clearly on the other side:
+  //   ccw tangent (0,-1,0); goal (10,5,0): sine -0.447, below -0.4 against +1: turns to -1;
+  //   goal (10,3,0): sine -3/sqrt(109) = -0.287, not clearly: held. A trunk keeps its side.
+  EXPECT_EQ(circulation_side(1, wall(4), {10, 5, 0}, true, p), -1);
+  EXPECT_EQ(circulation_side(-1, wall(4), {10, -5, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(1, wall(4), {10, 3, 0}, true, p), 1);
+  EXPECT_EQ(circulation_side(1, trunk(4), {10, 5, 0}, true, p), 1);
+  // kCounterClockwise ignores both rules.
+  p.circulation_side = CirculationSide::kCounterClockwise;
+  p.circulation_release_radius_m = 8.0;
+  EXPECT_EQ(circulation_side(1, wall(6), {10, 1, 0}, true, p), 0);
+  EXPECT_EQ(circulation_side(1, wall(4), {10, 5, 0}, true, p), 1);
+}
+
+TEST(VirtualParticles, LineParticlesAreMarkedAsLines) {
+  const Vec3 n(-1, 0, 0);
+  EXPECT_TRUE(line_particle(n, Vec3(3, 1, 0), Vec3::Zero()).line);
+  EXPECT_FALSE(circle_particle(Vec3(3, 0, 0), 0.5, Vec3::Zero()).line);
+}
+
 // =============================================================================================
 // goal_velocity (v_n)
 
@@ -537,6 +577,7 @@ TEST(Params, PrintedIsTheModelAsPrinted) {
   EXPECT_EQ(p.separation_aggregation, SeparationAggregation::kMean);
   EXPECT_EQ(p.repulsion_profile, RepulsionProfile::kPrinted);
   EXPECT_EQ(p.obstacle_circulation_weight, 0.0);
+  EXPECT_EQ(p.circulation_release_radius_m, 0.0);
   // v_n = v_m toward the goal, never slowing.
   EXPECT_EQ(p.goal.speed_mps, p.max_speed_mps);
   EXPECT_EQ(p.goal.slow_radius_m, 0.0);

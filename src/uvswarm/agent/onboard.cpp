@@ -126,17 +126,19 @@ void Onboard::remember_grounded(bool landing) {
   // Neighbors last seen low (landing, landed, or not yet taken off) are remembered where they were
   // seen: a UAV that lands stays put, and once we descend near it, it is below our cameras' view. One
   // seen high again is forgotten.
-  constexpr double kLow_m = 2.0, kHigh_m = 2.5;
-  auto consider = [&](int id, const Vec3& p_W) {
+  // One seen descending is remembered too: it is landing, and it leaves our cameras' view downward
+  // long before it is low when it lands below us.
+  constexpr double kLow_m = 2.0, kHigh_m = 2.5, kDescending_mps = 0.25;
+  auto consider = [&](int id, const Vec3& p_W, const Vec3& v_W) {
     auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
-    if (p_W.z() < kLow_m) {
+    if (p_W.z() < kLow_m || v_W.z() < -kDescending_mps) {
       if (it == grounded_.end()) grounded_.push_back({id, p_W});
       else it->p_W = p_W;
     } else if (it != grounded_.end() && p_W.z() > kHigh_m) {
       grounded_.erase(it);
     }
   };
-  for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3&, double, double) { consider(id, p_W); });
+  for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3& v_W, double, double) { consider(id, p_W, v_W); });
   if (!landing) return;
   // While landing they count as neighbors (at our own height, like the others), unless tracked now.
   for (const Grounded& g : grounded_) {

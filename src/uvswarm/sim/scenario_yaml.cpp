@@ -120,6 +120,8 @@ swarm::ModelParams read_model(std::optional<MapReader> m, double max_rate_hz, bo
   const std::string side = m->choice("circulation_side", std::string(swarm::to_string(p.circulation_side)),
                                      {"ccw", "goal"});
   p.circulation_side = side == "goal" ? swarm::CirculationSide::kGoal : swarm::CirculationSide::kCounterClockwise;
+  p.circulation_release_radius_m =
+      m->number("circulation_release_radius", p.circulation_release_radius_m, 0.0, kInf);
   const std::string sep_agg = m->choice(
       "separation_aggregation", std::string(swarm::to_string(p.separation_aggregation)), {"mean", "sum"});
   p.separation_aggregation =

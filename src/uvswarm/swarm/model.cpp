@@ -1,5 +1,6 @@
 #include "uvswarm/swarm/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -45,7 +46,7 @@ VirtualParticle line_particle(const Vec3& n, const Vec3& p_hat_m, const Vec3& v_
   // P = I - n n^T projects onto the line's plane; (I - P) p = n n^T p.
   const Vec3 x = n * n.dot(p_hat_m);
   const Vec3 v = (v_i_mps - n * n.dot(v_i_mps)) / p_hat_m.norm();
-  return {x, v};
+  return {x, v, true};
 }
 
 VirtualParticle line_particle(const Vec3& n, std::span<const Vec3> points_m, const Vec3& v_i_mps) {
@@ -121,23 +122,38 @@ Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& g
 int circulation_side(int previous_sign, std::span<const VirtualParticle> particles, const Vec3& goal_m,
                      bool has_goal, const ModelParams& p) {
   const VirtualParticle* nearest = nullptr;
+  double nearest_m = std::numeric_limits<double>::infinity();
   for (const VirtualParticle& vp : particles) {
     const double d = vp.x_m.norm();
-    if (d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
-    if (nearest == nullptr || d < nearest->x_m.norm()) nearest = &vp;
+    if (d < kMinDistance_m || d >= nearest_m) continue;
+    nearest = &vp;
+    nearest_m = d;
   }
   if (nearest == nullptr) return 0;
-  if (p.circulation_side == CirculationSide::kCounterClockwise) return 1;
-  if (previous_sign != 0) return previous_sign;
+  const bool inside = nearest_m < p.obstacle_radius_m;
+  if (p.circulation_side == CirculationSide::kCounterClockwise) return inside ? 1 : 0;
   // Counter-clockwise tangent of the push away from the nearest particle: z x (-x).
-  const Vec3 toward = nearest->x_m.normalized();
+  const Vec3 toward = nearest->x_m / nearest_m;
   const Vec3 tangent_ccw(toward.y(), -toward.x(), 0.0);
   const double goal_norm = goal_m.norm();
-  if (!has_goal || goal_norm <= 0.0) return 1;
+  const bool goal = has_goal && goal_norm > 0.0;
+  if (!inside) {
+    // A wall still between us and the goal keeps the side held (ModelParams::circulation_release_radius_m).
+    constexpr double kBlockedCosine = 0.5;  // The goal within 60 degrees of the wall's direction.
+    const bool hold = previous_sign != 0 && nearest->line && goal && nearest_m < p.circulation_release_radius_m &&
+                      goal_m.dot(toward) / goal_norm > kBlockedCosine;
+    return hold ? previous_sign : 0;
+  }
+  if (!goal) return previous_sign != 0 ? previous_sign : 1;
+  const double sine = tangent_ccw.dot(goal_m) / goal_norm;  // > 0: the goal on the counter-clockwise side.
+  if (previous_sign != 0) {
+    constexpr double kTurnSine = 0.4;
+    return nearest->line && sine * previous_sign < -kTurnSine ? -previous_sign : previous_sign;
+  }
   // Clockwise only when the goal lies clearly on that side: a tie goes counter-clockwise, so UAVs
   // meeting an obstacle head on agree.
   constexpr double kMinSine = 0.25;
-  return tangent_ccw.dot(goal_m) / goal_norm < -kMinSine ? -1 : 1;
+  return sine < -kMinSine ? -1 : 1;
 }
 
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p) {

@@ -31,6 +31,7 @@ struct Neighbor {
 struct VirtualParticle {
   Vec3 x_m;    ///< x_iv: position relative to i, in H_i, m.
   Vec3 v_mps;  ///< v_iv: velocity of the particle, in H_i, m/s.
+  bool line = false;  ///< Of a line obstacle (a wall's face), not of a circle (circulation_side).
 };
 
 /// v_ij of eq. (2) from two successive relative positions taken `dt_s` apart and i's own
@@ -71,9 +72,14 @@ Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& g
 /// CirculationSide::kCounterClockwise. For kGoal, when the first particle comes inside R_o: -1
 /// (clockwise) if `goal_m` lies clearly (more than asin(0.25) = 14.5 degrees) on the clockwise side
 /// of the nearest particle, else +1; then `previous_sign` is held while any particle stays inside
-/// R_o, so a UAV does not turn back and forth in front of a wall it is sliding along. Passing the
-/// goal as seen from the centroid of the UAV and its neighbors (as agent::Onboard does) makes
-/// neighbors choose alike.
+/// R_o, so a UAV does not turn back and forth in front of a wall it is sliding along. Walls are
+/// long, so for a line particle two more rules: the side is also held while the nearest particle
+/// is a line within `circulation_release_radius_m` that still stands between the UAV and its goal
+/// (a UAV that drifts just out of R_o in front of a wall does not choose again, maybe the other
+/// way, when it comes back), and it turns over when the goal lies clearly (more than asin(0.4) =
+/// 23.6 degrees) on the other side (a UAV that met a wall's end head on and chose the outer side
+/// turns back toward the gap beside it). Passing the goal as seen from the centroid of the UAV and
+/// its neighbors (as agent::Onboard does) makes neighbors choose alike.
 int circulation_side(int previous_sign, std::span<const VirtualParticle> particles, const Vec3& goal_m,
                      bool has_goal, const ModelParams& p);
 

@@ -34,6 +34,7 @@ ModelParams ModelParams::tuned() {
   p.obstacle_velocity_weight = 3.0;
   p.obstacle_circulation_weight = 3.0;
   p.circulation_side = CirculationSide::kGoal;
+  p.circulation_release_radius_m = 3.0;
   p.goal_weight = 10.0;
   p.goal.speed_mps = p.max_speed_mps;
   p.goal.slow_radius_m = 3.0;

@@ -72,6 +72,9 @@ struct ModelParams {
   /// instead of stalling in front of it (>= 0; 0 as printed).
   double obstacle_circulation_weight = 0.0;
   CirculationSide circulation_side = CirculationSide::kCounterClockwise;  ///< Side of the circulation.
+  /// With CirculationSide::kGoal, the side chosen at a wall is held while the wall stays within this
+  /// distance and between the UAV and its goal, even out of R_o (circulation_side), m (>= 0; 0 as printed).
+  double circulation_release_radius_m = 0.0;
   double goal_weight = 1.0;        ///< Weight of v_n/lambda in eq. (5) (>= 0).
 
   NeighborVelocity neighbor_velocity = NeighborVelocity::kNeighbor;  ///< Reading of eq. (2).
