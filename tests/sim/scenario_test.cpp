@@ -398,13 +398,18 @@ TEST(ScenarioStart, PositionsAreDeterministicForASeedAndRespectTheRegion) {
 namespace uvswarm::sim {
 namespace {
 
-TEST(ScenarioWarnings, NoiseSetOnTheCommandLineForIdealNeighborsIsReported) {
+TEST(ScenarioWarnings, NoiseSetOnTheCommandLineForNeighborsOtherThanNoisyIsReported) {
   const std::string open4 = std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml";
   const Scenario s = load_scenario(open4, {"perception.neighbors.model=ideal", "perception.neighbors.sigma_r=1"});
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_EQ(s.warnings[0],
             "'perception.neighbors.sigma_r' has no effect with model 'ideal' (set perception.neighbors.model=noisy to use it)");
   EXPECT_TRUE(load_scenario(open4, {"perception.neighbors.model=noisy", "perception.neighbors.sigma_r=1"}).warnings.empty());
+  // The same for UVDAR, the paper scenarios' default (figure 11's sigma_r sweep needs noisy neighbors).
+  const Scenario u = load_scenario(open4, {"perception.neighbors.sigma_r=0.5"});
+  ASSERT_EQ(u.warnings.size(), 1u);
+  EXPECT_EQ(u.warnings[0],
+            "'perception.neighbors.sigma_r' has no effect with model 'uvdar' (set perception.neighbors.model=noisy to use it)");
   // The forest's own noise settings are not warned about when it is switched to ideal.
   const std::string forest9 = std::string(UVSWARM_SOURCE_DIR) + "/scenarios/forest_9.yaml";
   EXPECT_TRUE(load_scenario(forest9, {"perception.neighbors.model=ideal"}).warnings.empty());

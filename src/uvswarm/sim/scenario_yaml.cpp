@@ -243,16 +243,17 @@ void read_perception(std::optional<MapReader> r, Scenario& s) {
     n.dropout = nb->number("dropout", n.dropout, 0.0, 1.0);
     n.latency_s = nb->number("latency", n.latency_s, 0.0, 1.0);
     if (auto u = nb->map("uvdar")) read_uvdar(*u, s);
-    // A noise parameter set on the command line for the ideal model is ignored: say so rather than
-    // stay silent (the file's own values, for when it is switched to noisy, are not mentioned).
-    if (n.model == NeighborModel::kIdeal) {
+    // A noise parameter set on the command line acts only on the noisy model (UVDAR's errors come from
+    // its images): say so rather than stay silent (the file's own values, for when it is switched to
+    // noisy, are not mentioned).
+    if (n.model != NeighborModel::kNoisy) {
       const std::pair<const char*, double> noise[] = {{"sigma_r", n.sigma_r_m}, {"sigma_azimuth", n.sigma_azimuth_rad},
                                                       {"sigma_elevation", n.sigma_elevation_rad}, {"dropout", n.dropout},
                                                       {"latency", n.latency_s}};
       for (const auto& [key, value] : noise)
         if (value > 0.0 && nb->overridden(key))
           s.warnings.push_back("'perception.neighbors." + std::string(key) +
-                               "' has no effect with model 'ideal' (set perception.neighbors.model=noisy to use it)");
+                               "' has no effect with model '" + m + "' (set perception.neighbors.model=noisy to use it)");
     }
     nb->finish();
   }
