@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "uvswarm/agent/approach_cap.hpp"
 #include "uvswarm/geometry/check.hpp"
 
 namespace uvswarm::agent {
@@ -278,38 +279,14 @@ void Onboard::run_model(const SensorFrame& frame) {
   Vec3 v_H = trace_.out.v_mps;
   if (flight_ && config_.flight->approach_decel_fraction > 0.0) {
     const FlightStackConfig& fc = *config_.flight;
-    const double a = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
-    const double t = fc.approach_latency_s;
-    // Largest approach speed s with s t + s^2 / (2 a) <= room: latency, then braking at a.
-    auto stopping_speed = [&](double room_m) { return a * (std::sqrt(t * t + 2.0 * std::max(0.0, room_m) / a) - t); };
-    auto cap = [&](Vec3 toward_H, double surface_m) {
-      toward_H.z() = 0.0;
-      const double n = toward_H.norm();
-      if (n <= 1e-9) return;
-      toward_H /= n;
-      const double s_max = stopping_speed(surface_m - fc.approach_clearance_m);
-      const double s = v_H.dot(toward_H);
-      if (s > s_max) v_H -= (s - s_max) * toward_H;
-    };
-    // Neighbors: the closing speed, shared half and half (every UAV runs this same rule: reciprocal,
-    // without talking), so that both stop approach_neighbor_clearance_m apart.
-    auto cap_neighbor = [&](const swarm::Neighbor& nb) {
-      const double d = nb.x_m.norm();
-      if (d <= 1e-9) return;
-      const Vec3 n = nb.x_m / d;
-      const double s_max = stopping_speed(d - fc.approach_neighbor_clearance_m);
-      // The neighbor's own velocity (the printed eq. (2) keeps v_j - 2 v_i instead).
-      const Vec3 v_j = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted ? Vec3(nb.v_mps + 2.0 * v_i_H)
-                                                                                           : nb.v_mps;
-      const double closing = (v_H - v_j).dot(n);
-      if (closing > s_max) v_H -= 0.5 * (closing - s_max) * n;
-    };
-    for (int pass = 0; pass < 2; ++pass) {  // A second pass repairs what one cap undid of another.
-      for (const ObstacleCircle& c : circles_) cap(c.c_H, c.c_H.head<2>().norm() - c.radius_m);
-      for (const ObstacleLine& l : lines_) cap(l.p_nearest_H, l.p_nearest_H.head<2>().norm());
-      if (fc.approach_neighbor_clearance_m > 0.0)
-        for (const swarm::Neighbor& nb : neighbors_) cap_neighbor(nb);
-    }
+    ApproachCap c;
+    c.decel_mps2 = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
+    c.latency_s = fc.approach_latency_s;
+    c.clearance_m = fc.approach_clearance_m;
+    c.neighbor_clearance_m = fc.approach_neighbor_clearance_m;
+    c.max_speed_mps = config_.model.max_speed_mps;
+    c.printed_neighbor_velocity = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted;
+    v_H = cap_approach(v_H, v_i_H, circles_, lines_, neighbors_, c);
   }
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.

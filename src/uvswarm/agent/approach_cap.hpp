@@ -1,0 +1,38 @@
+// The full flight level's approach-speed cap (FlightStackConfig::approach_decel_fraction), as a pure
+// function of what the agent perceives: the model's velocity toward each perceived obstacle is capped
+// so that braking at `decel_mps2` after `latency_s` stops `clearance_m` from its surface, and the
+// closing speed toward each neighbor so that two UAVs running the same rule (each taking half) stop
+// `neighbor_clearance_m` apart. Sideways motion is untouched.
+#pragma once
+
+#include <span>
+
+#include "uvswarm/agent/sensor_frame.hpp"
+#include "uvswarm/geometry/types.hpp"
+#include "uvswarm/swarm/model.hpp"
+
+namespace uvswarm::agent {
+
+struct ApproachCap {
+  double decel_mps2 = 1.0;            ///< Braking deceleration assumed, m/s^2 (> 0).
+  double latency_s = 0.3;             ///< Time before braking starts, s (>= 0).
+  double clearance_m = 0.8;           ///< Stop this far from an obstacle's surface, m.
+  double neighbor_clearance_m = 1.6;  ///< Stop this far from a neighbor, m (0: neighbors not capped).
+  double max_speed_mps = 2.0;         ///< The result's speed bound (v_m), m/s.
+  /// Neighbors' velocities as the printed eq. (2) gives them (v_j - 2 v_i): add 2 v_i back.
+  bool printed_neighbor_velocity = false;
+};
+
+/// Largest approach speed s with s latency + s^2 / (2 decel) <= room_m (0 for no room), m/s.
+double stopping_speed(double room_m, const ApproachCap& c);
+
+/// `v_H` (the model's velocity, in H) capped. Neighbors are capped first and obstacles last, twice
+/// over (a pass repairs what one cap undid of another): a neighbor that looks like it rushes at us (a
+/// wrong track can) may push us aside but never into an obstacle. The result is bounded by
+/// max_speed_mps (giving way to a fast neighbor adds speed). `v_own_H`: our own velocity (printed
+/// reading only).
+geometry::Vec3 cap_approach(const geometry::Vec3& v_H, const geometry::Vec3& v_own_H,
+                            std::span<const ObstacleCircle> circles, std::span<const ObstacleLine> lines,
+                            std::span<const swarm::Neighbor> neighbors, const ApproachCap& c);
+
+}  // namespace uvswarm::agent
