@@ -35,12 +35,16 @@ Vec3 cap_approach(const Vec3& v_in_H, const Vec3& v_own_H, std::span<const Obsta
     const double closing = (v_H - v_j).dot(n);
     if (closing > s_max) v_H -= 0.5 * (closing - s_max) * n;
   };
-  for (int pass = 0; pass < 2; ++pass) {
-    if (c.neighbor_clearance_m > 0.0)
-      for (const swarm::Neighbor& nb : neighbors) cap_neighbor(nb);
+  auto cap_obstacles = [&] {
     for (const ObstacleCircle& o : circles) cap(o.c_H, o.c_H.head<2>().norm() - o.radius_m);
     for (const ObstacleLine& l : lines) cap(l.p_nearest_H, l.p_nearest_H.head<2>().norm());
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    cap_obstacles();
+    if (c.neighbor_clearance_m > 0.0)
+      for (const swarm::Neighbor& nb : neighbors) cap_neighbor(nb);
   }
+  cap_obstacles();
   const double speed = v_H.norm();
   if (speed > c.max_speed_mps) v_H *= c.max_speed_mps / speed;
   return v_H;

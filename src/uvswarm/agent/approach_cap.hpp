@@ -26,11 +26,12 @@ struct ApproachCap {
 /// Largest approach speed s with s latency + s^2 / (2 decel) <= room_m (0 for no room), m/s.
 double stopping_speed(double room_m, const ApproachCap& c);
 
-/// `v_H` (the model's velocity, in H) capped. Neighbors are capped first and obstacles last, twice
-/// over (a pass repairs what one cap undid of another): a neighbor that looks like it rushes at us (a
-/// wrong track can) may push us aside but never into an obstacle. The result is bounded by
-/// max_speed_mps (giving way to a fast neighbor adds speed). `v_own_H`: our own velocity (printed
-/// reading only).
+/// `v_H` (the model's velocity, in H) capped: obstacles then neighbors, twice over (a pass repairs
+/// what one cap undid of another), then the obstacles once more, so that a neighbor that looks like
+/// it rushes at us (a wrong track can) may push us aside but never into an obstacle. (Obstacles
+/// only last in both passes let UAVs come closer: forest_9 with UVDAR, seed 4, 1.25 m against 1.71.)
+/// The result is bounded by max_speed_mps (giving way to a fast neighbor adds speed; scaling down
+/// keeps every obstacle cap). `v_own_H`: our own velocity (printed reading only).
 geometry::Vec3 cap_approach(const geometry::Vec3& v_H, const geometry::Vec3& v_own_H,
                             std::span<const ObstacleCircle> circles, std::span<const ObstacleLine> lines,
                             std::span<const swarm::Neighbor> neighbors, const ApproachCap& c);
