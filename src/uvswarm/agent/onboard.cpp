@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "uvswarm/agent/approach_cap.hpp"
 #include "uvswarm/geometry/check.hpp"
 
 namespace uvswarm::agent {
@@ -14,6 +13,17 @@ using geometry::unrotate_yaw;
 
 Onboard::Onboard(AgentConfig config)
     : config_(std::move(config)), tracker_(config_.tracker), filter_(config_.uvdar_filter) {
+  if (config_.flight && config_.flight->approach_decel_fraction > 0.0) {
+    const FlightStackConfig& fc = *config_.flight;
+    ApproachCap c;
+    c.decel_mps2 = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
+    c.latency_s = fc.approach_latency_s;
+    c.clearance_m = fc.approach_clearance_m;
+    c.neighbor_clearance_m = fc.approach_neighbor_clearance_m;
+    c.max_speed_mps = config_.model.max_speed_mps;
+    c.printed_neighbor_velocity = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted;
+    approach_cap_ = c;
+  }
   if (config_.uvdar) {
     UVSWARM_CHECK(config_.uvdar_rate_hz > 0.0, "positive UVDAR rate");
     pipeline_ = std::make_unique<uvdar::Pipeline>(*config_.uvdar);
@@ -277,17 +287,7 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Full flight: cap the approach speed toward each perceived obstacle (FlightStackConfig).
   Vec3 v_H = trace_.out.v_mps;
-  if (flight_ && config_.flight->approach_decel_fraction > 0.0) {
-    const FlightStackConfig& fc = *config_.flight;
-    ApproachCap c;
-    c.decel_mps2 = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
-    c.latency_s = fc.approach_latency_s;
-    c.clearance_m = fc.approach_clearance_m;
-    c.neighbor_clearance_m = fc.approach_neighbor_clearance_m;
-    c.max_speed_mps = config_.model.max_speed_mps;
-    c.printed_neighbor_velocity = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted;
-    v_H = cap_approach(v_H, v_i_H, circles_, lines_, neighbors_, c);
-  }
+  if (approach_cap_) v_H = cap_approach(v_H, v_i_H, circles_, lines_, neighbors_, *approach_cap_);
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
   command_.v_ref_W = rotate_yaw(own.yaw_rad, v_H);

@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "uvswarm/agent/approach_cap.hpp"
 #include "uvswarm/agent/flight_stack.hpp"
 #include "uvswarm/agent/neighbor_tracker.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
@@ -127,6 +128,7 @@ class Onboard {
   void for_each_track(double tracker_coast_s, F&& f) const;
 
   AgentConfig config_;
+  std::optional<ApproachCap> approach_cap_;  // Full flight with flight.approach_decel > 0 (from config_).
   NeighborTracker tracker_;
   std::unique_ptr<uvdar::Pipeline> pipeline_;
   uvdar::NeighborFilter filter_;
