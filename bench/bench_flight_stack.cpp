@@ -99,7 +99,7 @@ void BM_FlightStackTickWithMpc(benchmark::State& state) {
   auto reference = [&] {
     const MpcReference& m = mpc.step(kDt_s);
     ControlReference r;
-    r.p_W = m.p_W, r.v_W = m.v_W, r.a_W = m.a_W, r.j_W = m.j_W;
+    r.p_W = m.p_W, r.v_W = m.v_W, r.a_W = m.a_ff_W, r.j_W = m.j_ff_W;
     r.heading_rad = m.heading_rad, r.heading_rate_radps = m.heading_rate_radps;
     return r;
   };
@@ -133,7 +133,7 @@ void BM_FlightStackTickWithMpcFigureEight(benchmark::State& state) {
     mpc.set_trajectory(samples, headings);
     const MpcReference& m = mpc.step(kDt_s);
     ControlReference r;
-    r.p_W = m.p_W, r.v_W = m.v_W, r.a_W = m.a_W, r.j_W = m.j_W;
+    r.p_W = m.p_W, r.v_W = m.v_W, r.a_W = m.a_ff_W, r.j_W = m.j_ff_W;
     r.heading_rad = m.heading_rad, r.heading_rate_radps = m.heading_rate_radps;
     return r;
   };

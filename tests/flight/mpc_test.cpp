@@ -182,6 +182,32 @@ TEST(MpcTracker, FiveMetreStepRespectsMediumLimitsAndSettles) {
   }
 }
 
+// The feed-forward is the plan feedforward_lead_s ahead: the acceleration and jerk a copy of the
+// tracker reaches that many ticks later (no replan in between: replans every 20 ticks), and the
+// current ones with a lead of 0.
+TEST(MpcTracker, FeedForwardIsThePlanTheLeadAhead) {
+  MpcTracker mpc;
+  mpc.set_target(Vec3(5.0, -3.0, 2.0), 0.0);
+  for (int k = 0; k < 23; ++k) mpc.step();  // replanned at steps 1 and 21; 2 ticks into the plan
+  const int lead_ticks = static_cast<int>(std::lround(mpc.params().feedforward_lead_s / 0.01));
+  ASSERT_EQ(lead_ticks, 6);
+  MpcTracker later = mpc;
+  for (int k = 0; k < lead_ticks; ++k) later.step();
+  ASSERT_EQ(later.stats().solves, mpc.stats().solves);  // the same plan
+  EXPECT_GT(mpc.reference().a_ff_W.norm(), 0.1);
+  EXPECT_GT((mpc.reference().a_ff_W - mpc.reference().a_W).norm(), 1e-3);  // the lead changes something
+  EXPECT_LT((mpc.reference().a_ff_W - later.reference().a_W).norm(), 1e-9);
+  EXPECT_LT((mpc.reference().j_ff_W - later.reference().j_W).norm(), 1e-9);
+
+  MpcParams no_lead;
+  no_lead.feedforward_lead_s = 0.0;
+  MpcTracker plain(no_lead);
+  plain.set_target(Vec3(5.0, -3.0, 2.0), 0.0);
+  for (int k = 0; k < 23; ++k) plain.step();
+  EXPECT_EQ(plain.reference().a_ff_W, plain.reference().a_W);
+  EXPECT_EQ(plain.reference().j_ff_W, plain.reference().j_W);
+}
+
 TEST(MpcTracker, FarReferenceSaturatesVelocityNotTheBoxes) {
   for (const ConstraintSet& set : {ConstraintSet::slow(), ConstraintSet::medium(), ConstraintSet::fast()}) {
     MpcTracker mpc({}, set);

@@ -97,7 +97,8 @@ void FlightStack::control(double t_s, const Command& swarm, bool model_ran, flig
   }
 
   const flight::MpcReference& r = mpc_.step(config_.dt_s);
-  const flight::ControlReference ref{r.p_W, r.v_W, r.a_W, r.j_W, r.heading_rad, r.heading_rate_radps};
+  // Position and velocity of the model now, its acceleration and jerk feedforward_lead_s ahead.
+  const flight::ControlReference ref{r.p_W, r.v_W, r.a_ff_W, r.j_ff_W, r.heading_rad, r.heading_rate_radps};
   // Integrators frozen near the ground (a resting UAV would wind them up).
   const bool integrate = e.p_W.z() > 0.3;
   so3_.step(ref, e.p_W, e.v_W, e.R_WB, config_.dt_s, so3_state_, so3_out_, integrate);

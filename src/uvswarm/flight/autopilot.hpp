@@ -10,7 +10,10 @@
 // ≈ 6 rad/s in yaw on the f550. Taken literally as N·m (tau = 4 J e, a 4 rad/s loop) the rate loop
 // would be slower than the SO(3) attitude loop around it (kq 5) and the closed loop would not be
 // stable: see docs/flight.md. The derivative is of the error (MRS's PID), zero on the first step.
-// Option (ours, off by default: MRS has none): accel_feedforward adds k J d(omega_cmd)/dt, in N·m.
+// Rate feed-forward (ours: MRS has none): accel_feedforward adds k J d(omega_cmd)/dt, in N·m, k = 1
+// by default (the torque the commanded rate change needs; 0 gives MRS's PID alone). With it the rate
+// loop follows the SO(3) loop's jerk feed-forward without the P loop's lag (a 5 m step's peak
+// acceleration 20 % -> 9 % over a_max, truth as the estimate: docs/flight.md).
 //
 // Mixer: per-motor thrusts F = M [T, tau] with M = A⁺ (airframe.hpp), then desaturation in the
 // normalised thrust s = (F - F_min)/(F_max - F_min) (0 = idle, 1 = full):
@@ -37,7 +40,7 @@ struct RateControllerParams {
   double kd = 0.04;            ///< Derivative gain (times J), dimensionless.
   double ki = 0.0;             ///< Integral gain (times J), 1/s².
   double output_limit = 1.0;   ///< Saturation of each control group (MRS: 1), dimensionless.
-  double accel_feedforward = 0.0;  ///< Adds this x J d(omega_cmd)/dt to the torque (0: MRS's PID only).
+  double accel_feedforward = 1.0;  ///< Adds this x J d(omega_cmd)/dt to the torque (0: MRS's PID only).
 };
 
 /// The autopilot's memory (owned by the caller).

@@ -48,6 +48,7 @@ MpcTracker::MpcTracker(const MpcParams& params, const ConstraintSet& limits)
                     params.q_acceleration >= 0 && params.q_jerk >= 0,
                 "MpcParams: q_position, r_snap > 0, other weights >= 0");
   UVSWARM_CHECK(params.replan_period_ticks >= 1, "MpcParams: replan_period_ticks >= 1");
+  UVSWARM_CHECK(params.feedforward_lead_s >= 0.0, "MpcParams: feedforward_lead_s >= 0");
   check_limits(limits);
   const auto n = static_cast<std::size_t>(params.horizon_steps);
   node_times_s_.resize(n);
@@ -289,23 +290,8 @@ const MpcReference& MpcTracker::step(double dt_s) {
   if (must_replan_ || ticks_since_plan_ >= params_.replan_period_ticks || (dirty_ && params_.replan_on_change))
     replan();
   // Follow the plan's piecewise-constant snap over [plan_age, plan_age + dt], exactly.
-  const double t0 = plan_age_s_, t1 = plan_age_s_ + dt_s;
-  const auto n = node_times_s_.size();
-  double t = t0;
-  while (t < t1 - 1e-12) {
-    const std::size_t seg = segment_at(t + 1e-12);
-    const double seg_end = seg < n ? node_times_s_[seg] : INFINITY;
-    const double h = std::min(t1, seg_end) - t;
-    const QpMat4 a = chain_transition(h);
-    const QpVec4 b = chain_input(h);
-    for (int axis = 0; axis < 4; ++axis) {
-      const double u = seg < n ? plan_u_[axis][seg] : 0.0;
-      AxisState& s = state_[axis];
-      const QpVec4 x = a * QpVec4(s.p, s.v, s.a, s.j) + b * u;
-      s = {x(0), x(1), x(2), x(3)};
-    }
-    t += h;
-  }
+  const double t1 = plan_age_s_ + dt_s;
+  advance(state_, plan_age_s_, t1);
   state_[kHeading].p = geometry::wrap_angle(state_[kHeading].p);
   plan_age_s_ = t1;
   trajectory_age_s_ += dt_s;
@@ -314,12 +300,35 @@ const MpcReference& MpcTracker::step(double dt_s) {
   return reference_;
 }
 
+void MpcTracker::advance(std::array<AxisState, 4>& state, double t0_s, double t1_s) const {
+  const auto n = node_times_s_.size();
+  double t = t0_s;
+  while (t < t1_s - 1e-12) {
+    const std::size_t seg = segment_at(t + 1e-12);
+    const double seg_end = seg < n ? node_times_s_[seg] : INFINITY;
+    const double h = std::min(t1_s, seg_end) - t;
+    const QpMat4 a = chain_transition(h);
+    const QpVec4 b = chain_input(h);
+    for (int axis = 0; axis < 4; ++axis) {
+      const double u = seg < n ? plan_u_[axis][seg] : 0.0;
+      AxisState& s = state[axis];
+      const QpVec4 x = a * QpVec4(s.p, s.v, s.a, s.j) + b * u;
+      s = {x(0), x(1), x(2), x(3)};
+    }
+    t += h;
+  }
+}
+
 void MpcTracker::publish() {
+  std::array<AxisState, 4> ahead = state_;
+  advance(ahead, plan_age_s_, plan_age_s_ + params_.feedforward_lead_s);
   for (int k = 0; k < 3; ++k) {
     reference_.p_W(k) = state_[k].p;
     reference_.v_W(k) = state_[k].v;
     reference_.a_W(k) = state_[k].a;
     reference_.j_W(k) = state_[k].j;
+    reference_.a_ff_W(k) = ahead[k].a;
+    reference_.j_ff_W(k) = ahead[k].j;
   }
   reference_.heading_rad = state_[kHeading].p;
   reference_.heading_rate_radps = state_[kHeading].v;

@@ -88,6 +88,12 @@ struct MpcParams {
   /// by the next scheduled solve (false: the cost per tick stays bounded even when the caller sets
   /// a trajectory every tick; the latency is at most replan_period_ticks).
   bool replan_on_change = false;
+  /// The reference's feed-forward (MpcReference::a_ff_W, j_ff_W) is the plan's acceleration and
+  /// jerk this far ahead (ours: MRS feeds the model's current ones, 0 here): the rate loop, the
+  /// motors and the attitude loop deliver an acceleration ~0.06 s after it is asked for, and the
+  /// errors that lag builds up during a ramp were fed back on top of it (a 5 m step overshot a_max
+  /// by 16-23 % without noise, 1-4 % with the lead: docs/flight.md), s (>= 0).
+  double feedforward_lead_s = 0.06;
   /// Solver settings (the cost is scaled by 1/q_position inside, so that the tolerances are
   /// relative to the position error in m): looser than QpSettings' defaults, which the QP tests use.
   QpSettings qp = {.max_iterations = 50, .tol_stationarity = 1e-6, .tol_feasibility = 1e-9,
@@ -109,6 +115,10 @@ struct MpcReference {
   geometry::Vec3 v_W = geometry::Vec3::Zero();  ///< Velocity, m/s.
   geometry::Vec3 a_W = geometry::Vec3::Zero();  ///< Acceleration (without gravity), m/s^2.
   geometry::Vec3 j_W = geometry::Vec3::Zero();  ///< Jerk, m/s^3.
+  /// The plan's acceleration and jerk MpcParams::feedforward_lead_s ahead: what the controller feeds
+  /// forward (equal to a_W, j_W with a lead of 0), m/s^2 and m/s^3.
+  geometry::Vec3 a_ff_W = geometry::Vec3::Zero();
+  geometry::Vec3 j_ff_W = geometry::Vec3::Zero();
   double heading_rad = 0.0;            ///< Heading, rad, (-pi, pi].
   double heading_rate_radps = 0.0;     ///< Heading rate, rad/s.
   double heading_accel_radps2 = 0.0;   ///< Heading acceleration, rad/s^2.
@@ -136,7 +146,7 @@ class MpcTracker {
 
   /// A tracker at rest at the origin with heading 0, target = the origin. Preconditions (checked):
   /// horizon_steps >= 2, dt1_s, dt2_s > 0, weights >= 0 with q_position, r_snap > 0,
-  /// replan_period_ticks >= 1, all limits > 0.
+  /// replan_period_ticks >= 1, feedforward_lead_s >= 0, all limits > 0.
   explicit MpcTracker(const MpcParams& params = {}, const ConstraintSet& limits = ConstraintSet::medium());
 
   /// Puts the model at rest at p_W, heading_rad (v = a = j = 0), target = that pose, braking on.
@@ -178,6 +188,8 @@ class MpcTracker {
   void solve_axis(int axis);
   double reference_at(int axis, double t_s) const;
   std::size_t segment_at(double t_s) const;
+  /// Moves `state` along the plan's piecewise-constant snap from t0_s to t1_s after the last solve.
+  void advance(std::array<AxisState, 4>& state, double t0_s, double t1_s) const;
   void publish();
 
   MpcParams params_;

@@ -29,11 +29,13 @@
 namespace uvswarm::flight {
 
 /// The reference the controller tracks: what a per-axis [p, v, a, j] model produces (the MPC
-/// tracker's state each 10 ms, REFERENCE §3), plus its heading axis.
+/// tracker's state each 10 ms, REFERENCE §3), plus its heading axis. The flight stack gives p and v
+/// of the model now and a and j of its plan MpcParams::feedforward_lead_s ahead (MpcReference::
+/// a_ff_W, j_ff_W: the inner loops' lag).
 struct ControlReference {
   Vec3 p_W = Vec3::Zero();           ///< Position, W, m.
   Vec3 v_W = Vec3::Zero();           ///< Velocity, W, m/s.
-  Vec3 a_W = Vec3::Zero();           ///< Acceleration, W, m/s².
+  Vec3 a_W = Vec3::Zero();           ///< Acceleration fed forward, W, m/s².
   Vec3 j_W = Vec3::Zero();           ///< Jerk, W, m/s³ (feed-forward of the tilt rate).
   double heading_rad = 0.0;          ///< Heading: the direction of b1 projected on the horizontal plane, rad.
   double heading_rate_radps = 0.0;   ///< Its rate, rad/s (feed-forward of the yaw rate).
