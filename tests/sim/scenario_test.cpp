@@ -364,6 +364,13 @@ TEST(ScenarioOverrides, ModelKeysApply) {
                                               "swarm.model.separation_aggregation=mean"});
   EXPECT_EQ(agg.swarm.agent.model.obstacle_aggregation, swarm::ObstacleAggregation::kNearest);
   EXPECT_EQ(agg.swarm.agent.model.separation_aggregation, swarm::SeparationAggregation::kMean);
+  EXPECT_TRUE(load_scenario(kOpen4, {}).swarm.agent.model.circulation_yields_cohesion);  // tuned
+  EXPECT_FALSE(printed.swarm.agent.model.circulation_yields_cohesion);
+  EXPECT_FALSE(
+      load_scenario(kOpen4, {"swarm.model.circulation_yields_cohesion=false"}).swarm.agent.model.circulation_yields_cohesion);
+  const Scenario stall = load_scenario(kOpen4, {"swarm.model.circulation_stall_time=0", "swarm.model.circulation_stall_distance=3"});
+  EXPECT_EQ(stall.swarm.agent.model.circulation_stall_time_s, 0.0);
+  EXPECT_EQ(stall.swarm.agent.model.circulation_stall_distance_m, 3.0);
   const Scenario tracker = load_scenario(kOpen4, {"swarm.tracker.alpha=1", "swarm.tracker.beta=1"});
   EXPECT_EQ(tracker.swarm.agent.tracker.alpha, 1.0);
   EXPECT_EQ(tracker.swarm.agent.tracker.beta, 1.0);

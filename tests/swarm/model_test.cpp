@@ -428,6 +428,10 @@ TEST(CirculationSide, WallsKeepTheSideOutOfReachAndTurnToTheGoal) {
   EXPECT_EQ(circulation_side(-1, wall(6), {0, 10, 0}, true, p), 0);
   EXPECT_EQ(circulation_side(-1, wall(9), {10, 1, 0}, true, p), 0);
   EXPECT_EQ(circulation_side(-1, wall(6), {10, 1, 0}, false, p), 0);  // No goal.
+  // A wall's end seen as a circle, nearer than the wall's line: the line still holds the side.
+  const std::vector<VirtualParticle> wall_end{{{6, 0.2, 0}, Vec3::Zero(), true}, {{5.5, 0.1, 0}, Vec3::Zero(), false}};
+  EXPECT_EQ(circulation_side(-1, wall_end, {10, 1, 0}, true, p), -1);
+  EXPECT_EQ(circulation_side(-1, wall_end, {0, 10, 0}, true, p), 0);  // the goal no longer behind it
   // A trunk out of R_o releases at once, as a wall does with the release radius 0 (as printed).
   EXPECT_EQ(circulation_side(-1, trunk(6), {10, 1, 0}, true, p), 0);
   p.circulation_release_radius_m = 0.0;
@@ -444,6 +448,69 @@ TEST(CirculationSide, WallsKeepTheSideOutOfReachAndTurnToTheGoal) {
   p.circulation_release_radius_m = 8.0;
   EXPECT_EQ(circulation_side(1, wall(6), {10, 1, 0}, true, p), 0);
   EXPECT_EQ(circulation_side(1, wall(4), {10, 5, 0}, true, p), 1);
+}
+
+// Sliding along a wall, the cohesion that pulls back against the chosen side is dropped.
+TEST(CirculationSide, CohesionAgainstTheSideAlongAWallIsDropped) {
+  ModelParams p = hand_params();
+  p.obstacle_radius_m = 5.0;
+  p.neighbor_radius_m = 8.0;
+  p.cohesion_weight = 0.5;
+  const std::vector<VirtualParticle> wall{{{1.5, 0, 0}, Vec3::Zero(), true}};
+  const std::vector<VirtualParticle> trunk{{{1.5, 0, 0}, Vec3::Zero(), false}};
+  const std::vector<VirtualParticle> far_wall{{{6, 0, 0}, Vec3::Zero(), true}};
+  // Wall ahead (+x); side +1 slides along (0,-1,0), side -1 along (0,1,0).
+  // One neighbor 6 m to +y, one 4 m ahead-left (through the wall): cohesion 0.5 (2, 6, 0)/2 = (0.5, 1.5, 0).
+  const std::vector<Neighbor> nbs{{{0, 6, 0}, Vec3::Zero()}, {{4, 0, 0}, Vec3::Zero()}};
+  // Side +1: the +y part (1.5) pulls back: returned (0, 1.5, 0).
+  expect_near(cohesion_against_circulation(nbs, wall, 1, p), {0, 1.5, 0}, kTol);
+  // Side -1: the cohesion pulls the way the UAV slides: nothing.
+  expect_near(cohesion_against_circulation(nbs, wall, -1, p), {0, 0, 0}, kTol);
+  // No side, a trunk (not a line), a wall out of R_o, no neighbor within R_n: nothing.
+  expect_near(cohesion_against_circulation(nbs, wall, 0, p), {0, 0, 0}, kTol);
+  expect_near(cohesion_against_circulation(nbs, trunk, 1, p), {0, 0, 0}, kTol);
+  expect_near(cohesion_against_circulation(nbs, far_wall, 1, p), {0, 0, 0}, kTol);
+  const std::vector<Neighbor> beyond{{{0, 9, 0}, Vec3::Zero()}};
+  expect_near(cohesion_against_circulation(beyond, wall, 1, p), {0, 0, 0}, kTol);
+
+  // In step(): f_b loses exactly that part when the flag is set and there is a goal.
+  const Vec3 goal(10, 0, 0);
+  p.circulation_yields_cohesion = false;
+  const StepOutput plain = step(nbs, wall, goal, true, p, 1);
+  p.circulation_yields_cohesion = true;
+  const StepOutput yielding = step(nbs, wall, goal, true, p, 1);
+  expect_near(plain.f_b - yielding.f_b, {0, 1.5, 0}, kTol);
+  expect_near(plain.f_n, yielding.f_n, kTol);
+  expect_near(step(nbs, wall, goal, false, p, 1).f_b, step(nbs, wall, goal, false, p, 0).f_b, kTol);  // no goal: kept
+  expect_near(step(nbs, wall, goal, false, p, 1).f_b, plain.f_b, kTol);
+}
+
+// A side held without progress turns over; progress, a new side, or the rule off keep it.
+TEST(CirculationSide, AStalledSideTurnsOver) {
+  ModelParams p = hand_params();
+  p.circulation_stall_time_s = 15.0;
+  p.circulation_stall_distance_m = 2.0;
+  CirculationStall m;
+  EXPECT_EQ(circulation_after_stall(1, 0.0, {0, 0, 5}, m, p), 1);  // the watch starts
+  EXPECT_EQ(circulation_after_stall(1, 14.9, {0.5, 0.5, 5}, m, p), 1);  // not yet
+  // 15 s on, 1.2 m away horizontally (the 3 m climb does not count): stalled, turns over.
+  EXPECT_EQ(circulation_after_stall(1, 15.0, {0.7, 1.0, 8}, m, p), -1);
+  EXPECT_EQ(m.sign, -1);
+  EXPECT_EQ(circulation_after_stall(-1, 20.0, {0.7, 1.0, 8}, m, p), -1);  // the new side's watch runs from 15 s
+  // Progress: 3 m in the next 15 s keeps the side.
+  EXPECT_EQ(circulation_after_stall(-1, 30.0, {0.7, 4.0, 8}, m, p), -1);
+  // A side change (here to 0 and back) restarts the watch.
+  EXPECT_EQ(circulation_after_stall(0, 31.0, {0.7, 4.0, 8}, m, p), 0);
+  EXPECT_EQ(circulation_after_stall(-1, 32.0, {0.7, 4.0, 8}, m, p), -1);
+  EXPECT_EQ(circulation_after_stall(-1, 46.9, {0.7, 4.0, 8}, m, p), -1);
+  EXPECT_EQ(circulation_after_stall(-1, 47.0, {0.7, 4.0, 8}, m, p), 1);
+  // Off (as printed): never turns.
+  p.circulation_stall_time_s = 0.0;
+  CirculationStall off;
+  EXPECT_EQ(circulation_after_stall(1, 0.0, {0, 0, 0}, off, p), 1);
+  EXPECT_EQ(circulation_after_stall(1, 100.0, {0, 0, 0}, off, p), 1);
+  EXPECT_EQ(ModelParams::printed().circulation_stall_time_s, 0.0);
+  EXPECT_GT(ModelParams::tuned().circulation_stall_time_s, 0.0);
 }
 
 TEST(VirtualParticles, LineParticlesAreMarkedAsLines) {
@@ -578,6 +645,7 @@ TEST(Params, PrintedIsTheModelAsPrinted) {
   EXPECT_EQ(p.repulsion_profile, RepulsionProfile::kPrinted);
   EXPECT_EQ(p.obstacle_circulation_weight, 0.0);
   EXPECT_EQ(p.circulation_release_radius_m, 0.0);
+  EXPECT_FALSE(p.circulation_yields_cohesion);
   // v_n = v_m toward the goal, never slowing.
   EXPECT_EQ(p.goal.speed_mps, p.max_speed_mps);
   EXPECT_EQ(p.goal.slow_radius_m, 0.0);

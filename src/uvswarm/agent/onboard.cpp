@@ -280,6 +280,7 @@ void Onboard::run_model(const SensorFrame& frame) {
   centroid_H /= group;
   circulation_sign_ =
       swarm::circulation_side(circulation_sign_, particles_, goal_H - centroid_H, has_goal, config_.model);
+  circulation_sign_ = swarm::circulation_after_stall(circulation_sign_, frame.t_s, own.p_W, circulation_stall_, config_.model);
   trace_.out = swarm::step(neighbors_, particles_, goal_H, has_goal, config_.model, circulation_sign_);
   trace_.neighbors = static_cast<int>(neighbors_.size());
   trace_.t_s = frame.t_s;

@@ -149,6 +149,7 @@ class Onboard {
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
   int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).
+  swarm::CirculationStall circulation_stall_;  // Stall watch of that side (swarm::circulation_after_stall).
   int goal_index_ = 0;
   double goal_entered_t_s_ = -1.0;  // When we entered the current goal's radius (-1: outside).
   bool final_reached_ = false;

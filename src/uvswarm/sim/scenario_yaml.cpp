@@ -122,6 +122,9 @@ swarm::ModelParams read_model(std::optional<MapReader> m, double max_rate_hz, bo
   p.circulation_side = side == "goal" ? swarm::CirculationSide::kGoal : swarm::CirculationSide::kCounterClockwise;
   p.circulation_release_radius_m =
       m->number("circulation_release_radius", p.circulation_release_radius_m, 0.0, kInf);
+  p.circulation_yields_cohesion = m->boolean("circulation_yields_cohesion", p.circulation_yields_cohesion);
+  p.circulation_stall_time_s = m->number("circulation_stall_time", p.circulation_stall_time_s, 0.0, kInf);
+  p.circulation_stall_distance_m = m->number("circulation_stall_distance", p.circulation_stall_distance_m, 0.0, kInf);
   const std::string sep_agg = m->choice(
       "separation_aggregation", std::string(swarm::to_string(p.separation_aggregation)), {"mean", "sum"});
   p.separation_aggregation =

@@ -138,11 +138,17 @@ int circulation_side(int previous_sign, std::span<const VirtualParticle> particl
   const double goal_norm = goal_m.norm();
   const bool goal = has_goal && goal_norm > 0.0;
   if (!inside) {
-    // A wall still between us and the goal keeps the side held (ModelParams::circulation_release_radius_m).
+    // A wall still between us and the goal keeps the side held (ModelParams::circulation_release_radius_m),
+    // whether or not it is the nearest particle: at a wall's end the laser makes the end a circle.
     constexpr double kBlockedCosine = 0.5;  // The goal within 60 degrees of the wall's direction.
-    const bool hold = previous_sign != 0 && nearest->line && goal && nearest_m < p.circulation_release_radius_m &&
-                      goal_m.dot(toward) / goal_norm > kBlockedCosine;
-    return hold ? previous_sign : 0;
+    if (previous_sign == 0 || !goal) return 0;
+    for (const VirtualParticle& vp : particles) {
+      const double d = vp.x_m.norm();
+      if (vp.line && d >= kMinDistance_m && d < p.circulation_release_radius_m &&
+          goal_m.dot(vp.x_m) / (goal_norm * d) > kBlockedCosine)
+        return previous_sign;
+    }
+    return 0;
   }
   if (!goal) return previous_sign != 0 ? previous_sign : 1;
   const double sine = tangent_ccw.dot(goal_m) / goal_norm;  // > 0: the goal on the counter-clockwise side.
@@ -154,6 +160,18 @@ int circulation_side(int previous_sign, std::span<const VirtualParticle> particl
   // meeting an obstacle head on agree.
   constexpr double kMinSine = 0.25;
   return sine < -kMinSine ? -1 : 1;
+}
+
+int circulation_after_stall(int sign, double t_s, const Vec3& p_m, CirculationStall& memory, const ModelParams& p) {
+  if (p.circulation_stall_time_s <= 0.0 || sign == 0 || sign != memory.sign) {
+    memory = {sign, t_s, p_m};
+    return sign;
+  }
+  if (t_s - memory.since_t_s < p.circulation_stall_time_s) return sign;
+  const bool stalled = (p_m - memory.since_p_m).head<2>().norm() < p.circulation_stall_distance_m;
+  const int out = stalled ? -sign : sign;
+  memory = {out, t_s, p_m};
+  return out;
 }
 
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p) {
@@ -170,10 +188,41 @@ Vec3 swarming_velocity(const Vec3& f, const ModelParams& p) {
   return std::min(p.max_speed_mps, p.rate_hz * norm) * f / norm;
 }
 
+Vec3 cohesion_against_circulation(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> particles,
+                                   int sign, const ModelParams& p) {
+  if (sign == 0) return Vec3::Zero();
+  const VirtualParticle* wall = nullptr;
+  for (const VirtualParticle& vp : particles) {
+    const double d = vp.x_m.norm();
+    if (!vp.line || d >= p.obstacle_radius_m || d < kMinDistance_m) continue;
+    if (wall == nullptr || d < wall->x_m.norm()) wall = &vp;
+  }
+  if (wall == nullptr) return Vec3::Zero();
+  const Vec3 toward = wall->x_m.normalized();
+  Vec3 along(sign * toward.y(), -sign * toward.x(), 0.0);  // the circulation's direction (z x -toward, signed)
+  const double horizontal = along.norm();
+  if (horizontal < 1e-9) return Vec3::Zero();
+  along /= horizontal;
+  // The cohesion part of eq. (3), as boids_force counts it.
+  Vec3 cohesion = Vec3::Zero();
+  int count = 0;
+  for (const Neighbor& nb : neighbors) {
+    const double d = nb.x_m.norm();
+    if (d >= p.neighbor_radius_m || d < kMinDistance_m) continue;
+    cohesion += p.cohesion_weight * nb.x_m;
+    ++count;
+  }
+  if (count == 0) return Vec3::Zero();
+  const double back = (cohesion / count).dot(along);
+  return back < 0.0 ? Vec3(back * along) : Vec3::Zero();
+}
+
 StepOutput step(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> obstacles,
                 const Vec3& goal_m, bool has_goal, const ModelParams& p, int circulation_sign) {
   StepOutput out;
   out.f_b = boids_force(neighbors, p);
+  if (p.circulation_yields_cohesion && has_goal)
+    out.f_b -= cohesion_against_circulation(neighbors, obstacles, circulation_sign, p);
   out.f_n = obstacle_force(obstacles, p);
   if (has_goal) {
     const Vec3 goal_force = p.goal_weight * goal_velocity(goal_m, p) / p.rate_hz;

@@ -73,8 +73,9 @@ Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& g
 /// (clockwise) if `goal_m` lies clearly (more than asin(0.25) = 14.5 degrees) on the clockwise side
 /// of the nearest particle, else +1; then `previous_sign` is held while any particle stays inside
 /// R_o, so a UAV does not turn back and forth in front of a wall it is sliding along. Walls are
-/// long, so for a line particle two more rules: the side is also held while the nearest particle
-/// is a line within `circulation_release_radius_m` that still stands between the UAV and its goal
+/// long, so for a line particle two more rules: the side is also held while a line particle (the
+/// nearest or not: the laser makes a wall's end a circle) within `circulation_release_radius_m`
+/// still stands between the UAV and its goal
 /// (a UAV that drifts just out of R_o in front of a wall does not choose again, maybe the other
 /// way, when it comes back), and it turns over when the goal lies clearly (more than asin(0.4) =
 /// 23.6 degrees) on the other side (a UAV that met a wall's end head on and chose the outer side
@@ -82,6 +83,28 @@ Vec3 circulation_force(std::span<const VirtualParticle> particles, const Vec3& g
 /// its neighbors (as agent::Onboard does) makes neighbors choose alike.
 int circulation_side(int previous_sign, std::span<const VirtualParticle> particles, const Vec3& goal_m,
                      bool has_goal, const ModelParams& p);
+
+/// The part of the cohesion of eq. (3) (as boids_force counts it) that pulls i back along the
+/// nearest wall inside R_o against circulation side `sign`: (c·t) t with t the horizontal tangent of
+/// that line particle on side `sign`, when c·t < 0; else 0 (also for sign 0, no line particle inside
+/// R_o, or no neighbor inside R_n). step() subtracts it from f_b when
+/// ModelParams::circulation_yields_cohesion is set and there is a goal.
+Vec3 cohesion_against_circulation(std::span<const Neighbor> neighbors, std::span<const VirtualParticle> particles,
+                                  int sign, const ModelParams& p);
+
+/// Memory of circulation_after_stall (the caller keeps it between steps).
+struct CirculationStall {
+  int sign = 0;            ///< The side being watched (0: none).
+  double since_t_s = 0.0;  ///< When the watch started, s.
+  Vec3 since_p_m = Vec3::Zero();  ///< Where the UAV was then (any fixed frame, e.g. its odometry), m.
+};
+
+/// The side to use after a stall check: `sign` (circulation_side's choice) unless the same nonzero
+/// side has been held for ModelParams::circulation_stall_time_s while the UAV (at `p_m` at time
+/// `t_s`, in the frame of the memory) moved less than circulation_stall_distance_m horizontally: then
+/// -sign (the caller passes it back as circulation_side's previous sign, so it is held). Each window
+/// restarts when the side changes or is checked. Off (returns `sign`) with a stall time of 0.
+int circulation_after_stall(int sign, double t_s, const Vec3& p_m, CirculationStall& memory, const ModelParams& p);
 
 /// Goal attraction v_n for a goal at `goal_m` relative to i (in H_i), m/s.
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p);

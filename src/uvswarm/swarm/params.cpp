@@ -35,6 +35,9 @@ ModelParams ModelParams::tuned() {
   p.obstacle_circulation_weight = 3.0;
   p.circulation_side = CirculationSide::kGoal;
   p.circulation_release_radius_m = 3.0;
+  p.circulation_yields_cohesion = true;
+  p.circulation_stall_time_s = 15.0;
+  p.circulation_stall_distance_m = 2.0;
   p.goal_weight = 10.0;
   p.goal.speed_mps = p.max_speed_mps;
   p.goal.slow_radius_m = 3.0;

@@ -75,6 +75,16 @@ struct ModelParams {
   /// With CirculationSide::kGoal, the side chosen at a wall is held while the wall stays within this
   /// distance and between the UAV and its goal, even out of R_o (circulation_side), m (>= 0; 0 as printed).
   double circulation_release_radius_m = 0.0;
+  /// While a UAV slides along a wall (a line particle inside R_o, circulation side != 0), the part of
+  /// its cohesion that pulls it back along the wall against that side is dropped (obstacle avoidance
+  /// before flocking: Reynolds' prioritised acceleration allocation). Without it, two UAVs that met
+  /// a long wall apart and chose its two ends held each other in front of it (false as printed).
+  bool circulation_yields_cohesion = false;
+  /// Stall: a circulation side held this long while the UAV moved less than
+  /// circulation_stall_distance_m (horizontally) turns over (circulation_after_stall), s (0: never,
+  /// as printed). Two UAVs that slid toward each other along a wall held each other there.
+  double circulation_stall_time_s = 0.0;
+  double circulation_stall_distance_m = 2.0;  ///< See circulation_stall_time_s, m (>= 0).
   double goal_weight = 1.0;        ///< Weight of v_n/lambda in eq. (5) (>= 0).
 
   NeighborVelocity neighbor_velocity = NeighborVelocity::kNeighbor;  ///< Reading of eq. (2).
