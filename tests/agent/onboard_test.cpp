@@ -130,7 +130,9 @@ static_assert(std::is_same_v<decltype(members4(std::declval<const UvFrame&>())),
               "a UV frame is the agent's own camera image or its detected points");
 
 // The other values crossing the boundary carry only the agent's own data.
-static_assert(std::is_same_v<decltype(members3(std::declval<const OwnState&>())), TypeList<Vec3, Vec3, double>>);
+// The own state: position, velocity, heading and tilt (the agent's own estimate, or its odometry).
+static_assert(std::is_same_v<decltype(members4(std::declval<const OwnState&>())),
+                             TypeList<Vec3, Vec3, double, uvswarm::geometry::Mat3>>);
 static_assert(std::is_same_v<decltype(members4(std::declval<const Command&>())),
                              TypeList<Vec3, Vec3, double, uvswarm::flight::MotorVector>>);
 static_assert(std::is_same_v<decltype(members3(std::declval<const NeighborDetection&>())),
@@ -298,6 +300,24 @@ TEST(Onboard, MovesTowardAFarNeighbor) {
   expect_near(cmd.v_ref_W, {0, 2, 0}, 1e-12);
   expect_near(cmd.p_ref_W, {1, 2.2, 0}, 1e-12);  // r_k = own + v/lambda (figure 5).
   EXPECT_EQ(cmd.yaw_ref_rad, kPi / 2);
+}
+
+// The floor: a far neighbor straight below draws the UAV down (cohesion), but never below
+// min_altitude: 1/s times the room left on the way down, and back up from below it.
+TEST(Onboard, MinAltitudeFloorsTheCommandedDescent) {
+  auto vz_at = [](double floor_m, double z_m) {
+    AgentConfig c = base_config();
+    c.min_altitude_m = floor_m;
+    Onboard ob(c);
+    SensorFrame f = frame_at(0.0, OwnState{{0, 0, z_m}, {0, 0, 0}, 0.0});
+    f.neighbors_updated = true;
+    f.neighbors = {NeighborDetection{1, {0, 0, -6.0}, 0.0}};  // Far below: drawn to it at v_m.
+    return ob.step(f).v_ref_W.z();
+  };
+  EXPECT_LT(vz_at(0.0, 1.2), -0.5);                // No floor: down it goes.
+  EXPECT_NEAR(vz_at(1.0, 1.2), -0.2, 1e-12);       // 0.2 m of room: at most 0.2 m/s down.
+  EXPECT_NEAR(vz_at(1.0, 0.6), 0.4, 1e-12);        // Below the floor: back up.
+  EXPECT_LT(vz_at(1.0, 5.0), -0.5);                // Far above it: untouched.
 }
 
 TEST(Onboard, PrintedReadingSubtractsTwiceOwnVelocity) {

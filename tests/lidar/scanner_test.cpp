@@ -109,6 +109,17 @@ TEST(Scanner, TiltedPlaneHitsTheGround) {
   for (float r : h.scan.ranges_m) ASSERT_EQ(r, kInf);
 }
 
+TEST(Scanner, TiltOfInvertsAttitudeHL) {
+  for (double roll : {-0.4, -0.05, 0.0, 0.2, 0.6})
+    for (double pitch : {-0.5, 0.0, 0.1, 0.45}) {
+      const Tilt t = tilt_of(attitude_HL(roll, pitch));
+      EXPECT_NEAR(t.roll_rad, roll, 1e-12);
+      EXPECT_NEAR(t.pitch_rad, pitch, 1e-12);
+    }
+  const Tilt level = tilt_of(Mat3::Identity());
+  EXPECT_TRUE(level.roll_rad == 0.0 && level.pitch_rad == 0.0);  // The extraction's level fast path.
+}
+
 TEST(Scanner, ShortTrunkSideTopOrNothing) {
   // A trunk 0.5 m tall, radius 0.5, centre 5 m ahead; the laser 1 m up, pitched down by p.
   const Cylinder c{{5, 0}, 0.5, 0.5};

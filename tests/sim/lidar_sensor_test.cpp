@@ -53,6 +53,39 @@ TEST(LidarSensor, ScansShowTrunksWallsAndTheOtherUav) {
   EXPECT_EQ(ex->segments().size(), 1u);
 }
 
+// The full flight level tilts the body: the scan plane is B's xy plane. Pitched nose-down by 0.2
+// rad, beam 0 meets the trunk's face (4.5 m ahead) 4.5 / cos(0.2) away and beam pi the wall's
+// (3.9 m behind) 3.9 / cos(0.2) away; the onboard extraction, told the tilt by the AHRS, places the
+// trunk where it stands, and told nothing (level) it does not.
+TEST(LidarSensor, ATiltedBodyTiltsTheScanPlaneAndTheExtractionUndoesIt) {
+  Scenario s = load_scenario(write_scenario("lidar_pair", kPair), {});
+  const ObstacleIndex idx(s.world, s.obstacles.range_m + 1.0);
+  LidarSensorSim laser(s, idx);
+  const std::vector<Vec3> p{Vec3(0, 0, 3), Vec3(0, 3, 3)};
+  const std::vector<double> yaw{0.0, 0.0};
+  UniformGrid grid;
+  grid.build(p, laser.query_radius_m());
+  agent::SensorFrame frame;
+  laser.init_frame(frame);
+  const double pitch = 0.2;
+  laser.sense(0, 0.0, p, yaw, lidar::attitude_HL(0.0, pitch), grid, frame);
+  const lidar::LaserScan& scan = frame.scan;
+  EXPECT_EQ(scan.roll_rad, 0.0);  // The driver reports ranges; the tilt comes from the AHRS.
+  EXPECT_NEAR(scan.ranges_m[beam_at(0.0)], 4.5 / std::cos(pitch), 1e-4);
+  EXPECT_NEAR(scan.ranges_m[beam_at(M_PI)], 3.9 / std::cos(pitch), 1e-4);
+
+  lidar::Extractor ex(*s.swarm.agent.lidar);
+  auto trunk_x = [&](double told_pitch) {
+    ex.extract(scan, 0.0, told_pitch, 3.0, {});
+    double best = 1e9;
+    for (const auto& c : ex.circles())
+      if (std::abs(c.c_H.y()) < 1.0 && std::abs(c.c_H.x() - 5.0) < std::abs(best - 5.0)) best = c.c_H.x();
+    return best;
+  };
+  EXPECT_NEAR(trunk_x(pitch), 5.0, 0.03);
+  EXPECT_GT(std::abs(trunk_x(0.0) - 5.0), 0.07);  // 4.5 (1 / cos 0.2 - 1) = 0.09 m too far.
+}
+
 TEST(LidarSensor, InjectedGarbageIsSurvivedAndCountedInTheSummary) {
   const Scenario s = load_scenario(write_scenario("lidar_pair", kPair), {"perception.obstacles.lidar.garbage=0.3"});
   Simulator sim(s, 1);

@@ -79,6 +79,21 @@ TEST(Scenario, PaperScenariosDefaultToTheCompleteSystem) {
   }
 }
 
+TEST(Scenario, MinAltitudeAndSensorMountsDefaultOffAndReachTheAgent) {
+  const Scenario full = load_scenario(kForest9, {});
+  EXPECT_EQ(full.swarm.agent.min_altitude_m, 0.0);
+  EXPECT_FALSE(full.neighbors.uvdar.body_fixed);  // Level mounts (docs/uvdar.md, docs/lidar.md).
+  EXPECT_FALSE(full.obstacles.lidar.body_fixed);
+  EXPECT_FALSE(full.swarm.agent.uvdar_body_fixed);
+  EXPECT_FALSE(full.swarm.agent.lidar_body_fixed);
+  const Scenario set = load_scenario(kForest9, {"swarm.min_altitude=2.5", "perception.neighbors.uvdar.body_fixed=true",
+                                                "perception.obstacles.lidar.body_fixed=true"});
+  EXPECT_EQ(set.swarm.agent.min_altitude_m, 2.5);
+  EXPECT_TRUE(set.neighbors.uvdar.body_fixed && set.swarm.agent.uvdar_body_fixed);
+  EXPECT_TRUE(set.obstacles.lidar.body_fixed && set.swarm.agent.lidar_body_fixed);
+  EXPECT_THROW(load_scenario(kForest9, {"swarm.min_altitude=-1"}), world::InputError);
+}
+
 TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
   const Scenario s = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
   ASSERT_GT(s.forest_requested, 0);

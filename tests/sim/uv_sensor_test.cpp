@@ -2,8 +2,11 @@
 // dropped frames, determinism, and the onboard pipeline on the rendered frames.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
+#include "uvswarm/lidar/scanner.hpp"
 #include "uvswarm/sim/uv_sensor.hpp"
 #include "uvswarm/sim/uvdar_eval.hpp"
 #include "uvswarm/uvdar/neighbor_filter.hpp"
@@ -66,6 +69,66 @@ TEST(UvSensor, ATargetBesideTheObserverShowsItsMarkersAsPoints) {
     for (const auto& q : pts) best = std::min(best, std::hypot(q.x_px - uv.last_blobs(0, 0)[b].x_px, q.y_px - uv.last_blobs(0, 0)[b].y_px));
     EXPECT_LT(best, 2.0);
   }
+}
+
+// Cameras and LEDs are body-fixed: a tilted observer sees what a level one sees with the world
+// rotated about it by the inverse tilt. Observer tilted by T with a level target d away (yaw psi)
+// must give the blobs (pixels, energies) of a level observer with the target at T^T d and attitude
+// T^T Rz(psi).
+TEST(UvSensor, ATiltedObserverSeesTheWorldRotatedTheOtherWay) {
+  const Vec3 d(1.0, 6.0, 0.5);
+  const double psi = 0.7;
+  const Mat3 T = lidar::attitude_HL(-0.12, 0.18);
+  struct Seen {
+    int camera, uav, marker;
+    uvdar::Blob blob;
+  };
+  auto blobs = [&](const Vec3& offset, double target_yaw, const Mat3& R_HB_obs, const Mat3& R_HB_target) {
+    Pair pr(NeighborModel::kUvdarPoints, offset, target_yaw);
+    pr.sc.neighbors.uvdar.cameras = "paper";
+    const ObstacleIndex idx(pr.sc.world, 21.0);
+    UvSensorSim uv(pr.sc, idx);
+    const std::vector<Mat3> tilt{R_HB_obs, R_HB_target};
+    agent::SensorFrame frame;
+    std::vector<Seen> out;
+    for (int k = 1; k < 200 && out.empty(); ++k) {
+      UvTruth truth = pr.truth(k / 60.0);
+      truth.R_HB = &tilt;
+      uv.sense(0, truth, pr.grid, frame);
+      bool on = false;
+      for (int c = 0; c < uv.cameras(); ++c) on = on || target_blobs(uv, c) > 0;
+      if (!on) continue;
+      for (int c = 0; c < uv.cameras(); ++c)
+        for (std::size_t b = 0; b < uv.last_blobs(0, c).size(); ++b)
+          out.push_back({c, uv.last_blob_sources(0, c)[b].first, uv.last_blob_sources(0, c)[b].second, uv.last_blobs(0, c)[b]});
+    }
+    std::sort(out.begin(), out.end(), [](const Seen& a, const Seen& b) {
+      return std::tie(a.camera, a.uav, a.marker) < std::tie(b.camera, b.uav, b.marker);
+    });
+    return out;
+  };
+  const auto tilted = blobs(d, psi, T, Mat3::Identity());
+  const Mat3 R_W_target = T.transpose() * geometry::yaw_matrix(psi);
+  const double yaw_eq = std::atan2(R_W_target(1, 0), R_W_target(0, 0));
+  const auto level = blobs(T.transpose() * d, yaw_eq, Mat3::Identity(), geometry::yaw_matrix(yaw_eq).transpose() * R_W_target);
+  ASSERT_EQ(tilted.size(), level.size());
+  int target = 0;
+  for (std::size_t b = 0; b < tilted.size(); ++b) {
+    ASSERT_EQ(std::tie(tilted[b].camera, tilted[b].uav, tilted[b].marker), std::tie(level[b].camera, level[b].uav, level[b].marker));
+    EXPECT_NEAR(tilted[b].blob.x_px, level[b].blob.x_px, 1e-6);
+    EXPECT_NEAR(tilted[b].blob.y_px, level[b].blob.y_px, 1e-6);
+    EXPECT_NEAR(tilted[b].blob.energy_dn, level[b].blob.energy_dn, 1e-6 * level[b].blob.energy_dn);
+    target += tilted[b].uav == 1;
+  }
+  EXPECT_GE(target, 2);
+  // And the tilt matters: a level observer with the target at d sees its markers elsewhere.
+  const auto untilted = blobs(d, psi, Mat3::Identity(), Mat3::Identity());
+  double moved = 0.0;
+  for (const Seen& a : tilted)
+    for (const Seen& b : untilted)
+      if (a.uav == 1 && b.uav == 1 && a.camera == b.camera && a.marker == b.marker)
+        moved = std::max(moved, std::hypot(a.blob.x_px - b.blob.x_px, a.blob.y_px - b.blob.y_px));
+  EXPECT_GT(moved, 20.0);
 }
 
 TEST(UvSensor, ATrunkInTheLineOfSightHidesTheTarget) {
@@ -146,6 +209,38 @@ TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
     for (const auto& f : pipe.measure()) {
       ASSERT_EQ(f.id, uv.id_of(1));
       EXPECT_LT((f.fix.p_B - offset).norm(), 0.4);
+      ++fixes;
+    }
+  }
+  EXPECT_GE(fixes, 6);
+}
+
+// The pipeline on the frames of a tilted observer finds the target where it is in B (the fix in B
+// that Onboard takes to W with its own attitude).
+TEST(UvSensor, ThePipelineLocatesAStaticTargetFromATiltedObserversFrames) {
+  const Vec3 offset(1.5, 6.0, 0.4);
+  const Mat3 T = lidar::attitude_HL(0.08, -0.1);
+  Pair pr(NeighborModel::kUvdar, offset);
+  pr.sc.neighbors.uvdar.cameras = "paper";
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  uvdar::PipelineConfig pc;
+  pc.codebook = uv.codebook();
+  pc.mounts = uv.mounts();
+  uvdar::Pipeline pipe(pc);
+  agent::SensorFrame frame;
+  const std::vector<Mat3> tilt{T, Mat3::Identity()};
+  int fixes = 0;
+  for (int k = 1; k <= 90; ++k) {
+    UvTruth truth = pr.truth(k / 60.0);
+    truth.R_HB = &tilt;
+    uv.sense(0, truth, pr.grid, frame);
+    for (int c = 0; c < uv.cameras(); ++c)
+      if (frame.uv[static_cast<std::size_t>(c)].fresh) pipe.push_image(c, frame.uv[static_cast<std::size_t>(c)].t_s, frame.uv[static_cast<std::size_t>(c)].image);
+    if (k < 40 || k % 6 != 0) continue;
+    for (const auto& f : pipe.measure()) {
+      ASSERT_EQ(f.id, uv.id_of(1));
+      EXPECT_LT((T * f.fix.p_B - offset).norm(), 0.4) << f.fix.p_B.transpose();
       ++fixes;
     }
   }

@@ -25,7 +25,8 @@ const OwnState& FlightStack::estimate(const flight::FlightSensors& sensors) {
   estimator_.step(sensors, so3_out_.a_desired_W, estimator_state_);
   estimate_ = estimator_.estimate(estimator_state_);
   gyro_B_ = sensors.imu.gyro_B;
-  if (estimate_.valid) own_ = {estimate_.p_W, estimate_.v_W, estimate_.yaw_rad};
+  if (estimate_.valid)
+    own_ = {estimate_.p_W, estimate_.v_W, estimate_.yaw_rad, geometry::yaw_matrix(estimate_.yaw_rad).transpose() * estimate_.R_WB};
   return own_;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "uvswarm/geometry/check.hpp"
+#include "uvswarm/lidar/scanner.hpp"
 
 namespace uvswarm::agent {
 
@@ -81,8 +82,11 @@ const Command& Onboard::step(const SensorFrame& frame) {
     }
     if (frame.t_s + 1e-9 >= next_uvdar_t_s_) {
       for (const uvdar::NeighborFix& fx : pipeline_->measure()) {
+        // The fix is in the cameras' frame B at the frame time: body-fixed, R_WB = Rz(yaw) R_HB of our
+        // own estimate then; on a level mount Rz(yaw).
         const OwnState& o = own_at(fx.t_s);
-        const geometry::Mat3 R = geometry::yaw_matrix(o.yaw_rad);
+        const geometry::Mat3 R = config_.uvdar_body_fixed ? geometry::Mat3(geometry::yaw_matrix(o.yaw_rad) * o.R_HB)
+                                                           : geometry::yaw_matrix(o.yaw_rad);
         filter_.update(fx.id, o.p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s);
       }
       const double period = 1.0 / config_.uvdar_rate_hz;
@@ -170,8 +174,11 @@ void Onboard::extract_obstacles(const SensorFrame& frame) {
     const Vec3 p_now_W = p_W + v_W * std::clamp(frame.scan.t_s - t_s, 0.0, coast_s);
     neighbors_scan_H_.push_back(unrotate_yaw(own.yaw_rad, p_now_W - own.p_W));
   });
-  // Height above the ground: the odometry's z (the ground is z = 0 of W at this level).
-  const lidar::ScanStats& st = extractor_->extract(frame.scan, own.p_W.z(), neighbors_scan_H_);
+  // Height above the ground: the odometry's z (the ground is z = 0 of W at this level). The scan plane
+  // is B's xy plane, tilted in H by our own attitude estimate (the AHRS; level at the kinematic level),
+  // or level on a stabilized mount.
+  const lidar::Tilt tilt = config_.lidar_body_fixed ? lidar::tilt_of(own.R_HB) : lidar::Tilt{};
+  const lidar::ScanStats& st = extractor_->extract(frame.scan, tilt.roll_rad, tilt.pitch_rad, own.p_W.z(), neighbors_scan_H_);
   ++lidar_counts_.scans;
   lidar_counts_.invalid_returns += st.nan + st.too_close + st.out_of_range;
   lidar_counts_.neighbor_groups += st.neighbor_groups;
@@ -301,6 +308,12 @@ void Onboard::run_model(const SensorFrame& frame) {
     vz = std::clamp(vz, -std::max(0.0, k * room_down), std::max(0.0, k * room_up));
     if (room_up < 0.0) vz = std::min(vz, k * room_up);
     if (room_down < 0.0) vz = std::max(vz, -k * room_down);
+  }
+  if (config_.min_altitude_m > 0.0 && !(flight_ && flight_->landing())) {
+    // The same ramp toward the floor, and back up from below it.
+    const double room = own.p_W.z() - config_.min_altitude_m;
+    double& vz = command_.v_ref_W.z();
+    vz = std::max(vz, -1.0 * room);
   }
   // r_d = v_i / lambda (eq. (8)); with the approach cap, of the capped velocity.
   command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, v_H == trace_.out.v_mps ? trace_.out.r_d_m : Vec3(v_H / config_.model.rate_hz));

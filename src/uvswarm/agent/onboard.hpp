@@ -40,6 +40,14 @@ struct AgentConfig {
   /// current goal's altitude, m (0: off). UVDAR sees neighbors only within about +-50 deg of the
   /// horizon (LED cones, lens, propellers), so a swarm that stacks vertically goes blind.
   double altitude_band_m = 0.0;
+  /// Floor: while swarming, the commanded velocity never takes the UAV below this height above the
+  /// ground (its own altitude estimate), m (0: off). The 3D model spreads a swarm vertically; a UAV
+  /// pushed to a few decimetres can no longer tell a trunk from the ground in its tilted laser scan.
+  double min_altitude_m = 0.0;
+  /// How the sensors are mounted: fixed to the body (true: their measurements are tilted with it and
+  /// taken to H with the own AHRS tilt, OwnState::R_HB) or on a level, stabilized mount (false).
+  bool uvdar_body_fixed = false;
+  bool lidar_body_fixed = false;
   double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
   double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
   /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through

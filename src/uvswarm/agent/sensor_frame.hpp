@@ -20,6 +20,10 @@ struct OwnState {
   Vec3 p_W = Vec3::Zero();   ///< Position in the world (odometry) frame, m.
   Vec3 v_W = Vec3::Zero();   ///< Velocity in W, m/s.
   double yaw_rad = 0.0;      ///< Heading: rotation of H about W's z, rad.
+  /// Tilt: the attitude of the body B in H (R_WB = Rz(yaw) R_HB; from the AHRS at the full flight
+  /// level, identity at the kinematic level, which flies level). Body-fixed sensors (the UV
+  /// cameras, the laser) measure in B; this takes their measurements to H.
+  geometry::Mat3 R_HB = geometry::Mat3::Identity();
 };
 
 /// One neighbor detection from direct localization (ideal, noisy or UVDAR).

@@ -78,7 +78,8 @@ double Extractor::join_distance(double range_m, int gap_beams) const {
   return params_.group_distance_m + range_m * join_per_m_ * gap_beams;
 }
 
-const ScanStats& Extractor::extract(const LaserScan& scan, double height_m, std::span<const Vec3> neighbors_H) {
+const ScanStats& Extractor::extract(const LaserScan& scan, double roll_rad, double pitch_rad, double height_m,
+                                    std::span<const Vec3> neighbors_H) {
   stats_ = ScanStats{};
   raw_.clear();
   points_.clear();
@@ -96,15 +97,15 @@ const ScanStats& Extractor::extract(const LaserScan& scan, double height_m, std:
   }
   // A header we cannot use: no points at all.
   if (n == 0 || !(dtheta_ > 0.0) || !std::isfinite(dtheta_) || !std::isfinite(scan.angle_min_rad) ||
-      !(scan.range_max_m > scan.range_min_m) || !std::isfinite(scan.range_max_m) || !std::isfinite(scan.roll_rad) ||
-      !std::isfinite(scan.pitch_rad)) {
+      !(scan.range_max_m > scan.range_min_m) || !std::isfinite(scan.range_max_m) || !std::isfinite(roll_rad) ||
+      !std::isfinite(pitch_rad)) {
     stats_.garbage = true;
     return stats_;
   }
 
   // 0. Valid hits, rotated into H; the ground dropped.
-  const bool level = scan.roll_rad == 0.0 && scan.pitch_rad == 0.0;
-  const geometry::Mat3 R_HL = attitude_HL(scan.roll_rad, scan.pitch_rad);
+  const bool level = roll_rad == 0.0 && pitch_rad == 0.0;
+  const geometry::Mat3 R_HL = attitude_HL(roll_rad, pitch_rad);
   const Vec3 ex = R_HL.col(0), ey = R_HL.col(1);
   const double c_step = std::cos(dtheta_), s_step = std::sin(dtheta_);
   double c = std::cos(scan.angle_min_rad), s = std::sin(scan.angle_min_rad);

@@ -134,7 +134,13 @@ class Extractor {
   /// (for the ground filter; +inf to keep every hit). `neighbors_H`: tracked neighbor positions
   /// relative to the UAV, in H. Outputs stay valid until the next call. A garbage scan yields no
   /// output (stats().garbage).
-  const ScanStats& extract(const LaserScan& scan, double height_m, std::span<const Vec3> neighbors_H);
+  const ScanStats& extract(const LaserScan& scan, double height_m, std::span<const Vec3> neighbors_H) {
+    return extract(scan, scan.roll_rad, scan.pitch_rad, height_m, neighbors_H);
+  }
+  /// The same with the laser's tilt given (roll, pitch of L in H, rad) in place of the scan's fields:
+  /// onboard, the attitude comes from the UAV's own AHRS.
+  const ScanStats& extract(const LaserScan& scan, double roll_rad, double pitch_rad, double height_m,
+                           std::span<const Vec3> neighbors_H);
 
   const std::vector<ExtractedCircle>& circles() const { return circles_; }
   const std::vector<ExtractedSegment>& segments() const { return segments_; }

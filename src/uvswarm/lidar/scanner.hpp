@@ -49,6 +49,14 @@ struct ScanPose {
 /// R_HL = Ry(pitch) Rx(roll): the laser's attitude in H.
 Mat3 attitude_HL(double roll_rad, double pitch_rad);
 
+/// The inverse of attitude_HL: roll and pitch of a rotation R_HL = Ry(pitch) Rx(roll) (a body's
+/// attitude in its heading frame: yaw-free), rad. Pitch in [-pi/2, pi/2].
+struct Tilt {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+};
+Tilt tilt_of(const Mat3& R_HL);
+
 /// Immutable scanner: parameters and the beams' cos/sin table. Shared by every agent and thread.
 class Scanner {
  public:

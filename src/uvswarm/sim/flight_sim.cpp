@@ -44,12 +44,14 @@ void FlightSim::sense(int i, long tick, double t_s, flight::FlightSensors& s) {
   if (range_finder_) s.range = range_.sample(a.body, t_s, dynamics_.params().ground_z_m, a.rng_range);
 }
 
-void FlightSim::fly(int i, const flight::MotorVector& throttle, double dt_s, Vec3& p_W, Vec3& v_W, double& yaw_rad) {
+void FlightSim::fly(int i, const flight::MotorVector& throttle, double dt_s, Vec3& p_W, Vec3& v_W, double& yaw_rad,
+                    Mat3& R_HB) {
   flight::RigidBodyState& b = agents_[i].body;
   dynamics_.step(b, throttle.size() == idle_.size() ? throttle : idle_, dt_s);
   p_W = b.p_W;
   v_W = b.v_W;
   yaw_rad = flight::heading_of(b.R_WB);
+  R_HB = geometry::yaw_matrix(yaw_rad).transpose() * b.R_WB;
 }
 
 }  // namespace uvswarm::sim

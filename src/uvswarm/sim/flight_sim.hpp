@@ -22,8 +22,8 @@ class FlightSim {
   /// Synthesizes agent i's samples at base tick `tick` (time t_s) from its truth. Thread-safe per agent.
   void sense(int i, long tick, double t_s, flight::FlightSensors& out);
   /// Advances agent i's truth by dt_s with the throttles (empty: idle) and writes its position,
-  /// velocity and heading.
-  void fly(int i, const flight::MotorVector& throttle, double dt_s, Vec3& p_W, Vec3& v_W, double& yaw_rad);
+  /// velocity, heading and tilt (R_HB = Rz(yaw)^T R_WB).
+  void fly(int i, const flight::MotorVector& throttle, double dt_s, Vec3& p_W, Vec3& v_W, double& yaw_rad, Mat3& R_HB);
 
   const flight::RigidBodyState& body(int i) const { return agents_[i].body; }
   const flight::GnssState& gnss_state(int i) const { return agents_[i].gnss; }

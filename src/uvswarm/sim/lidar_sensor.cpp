@@ -27,14 +27,14 @@ double LidarSensorSim::query_radius_m() const {
 }
 
 void LidarSensorSim::sense(int i, double t_s, const std::vector<Vec3>& p_W, const std::vector<double>& yaw_rad,
-                           const UniformGrid& grid, agent::SensorFrame& frame) {
+                           const Mat3& R_HB, const UniformGrid& grid, agent::SensorFrame& frame) {
   lidar::LaserScan& scan = frame.scan;
   scan.fresh = true;
   scan.t_s = t_s;
-  // The kinematic level flies level: the scan plane is H's xy plane.
   scan.roll_rad = 0.0;
   scan.pitch_rad = 0.0;
-  const lidar::ScanPose pose{p_W[i], yaw_rad[i], scan.roll_rad, scan.pitch_rad};
+  const lidar::Tilt tilt = lidar::tilt_of(R_HB);
+  const lidar::ScanPose pose{p_W[i], yaw_rad[i], tilt.roll_rad, tilt.pitch_rad};
   auto cast = scanner_.begin(pose, scan.ranges_m);
   const world::World& w = obstacles_.world();
   for (int id : obstacles_.candidates(p_W[i])) {

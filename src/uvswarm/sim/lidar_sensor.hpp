@@ -22,9 +22,12 @@ class LidarSensorSim {
   /// Sizes each frame's scan (allocates: once, at construction of the simulator).
   void init_frame(agent::SensorFrame& frame) const { scanner_.init_scan(frame.scan); }
 
-  /// Casts agent `i`'s scan at time t_s into frame.scan (fresh = true). `grid` holds every UAV at
-  /// `p_W`, cell >= query_radius_m(). Thread-safe for distinct agents; no allocation.
-  void sense(int i, double t_s, const std::vector<Vec3>& p_W, const std::vector<double>& yaw_rad,
+  /// Casts agent `i`'s scan at time t_s into frame.scan (fresh = true) from its true pose: position,
+  /// heading and tilt R_HB (the scan plane is B's xy plane). The scan's roll/pitch fields stay 0:
+  /// the driver reports ranges only; the onboard software takes the tilt from its own AHRS.
+  /// `grid` holds every UAV at `p_W`, cell >= query_radius_m(). Thread-safe for distinct agents; no
+  /// allocation.
+  void sense(int i, double t_s, const std::vector<Vec3>& p_W, const std::vector<double>& yaw_rad, const Mat3& R_HB,
              const UniformGrid& grid, agent::SensorFrame& frame);
 
   /// Radius within which other UAVs may be hit, m.

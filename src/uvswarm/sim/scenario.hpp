@@ -18,6 +18,7 @@
 namespace uvswarm::sim {
 
 using geometry::Vec3;
+using geometry::Mat3;
 
 /// Neighbor perception fidelity (DESIGN §3).
 enum class NeighborModel { kIdeal, kNoisy, kUvdarPoints, kUvdar };
@@ -46,6 +47,9 @@ struct UvdarSettings {
   double sun_elevation_rad = 0.3;        ///< Elevation of the sun above the horizon, rad.
   double sun_radius_px = 12.0;           ///< Radius of its saturated disk, px.
   int reflections = 0;                   ///< Steady small reflections of the sun (below the horizon).
+  /// Full flight: cameras and LEDs fixed to the tilting body (true), or level at the heading (false,
+  /// as on a stabilized mount; the default until the ranging copes: docs/uvdar.md, "In the swarm's loop").
+  bool body_fixed = false;
 };
 
 struct NeighborPerception {
@@ -68,6 +72,9 @@ struct LidarSettings {
   double body_radius_m = 0.3;          ///< Other UAVs' bodies as the laser sees them: cylinder radius, m (> 0).
   double body_height_m = 0.25;         ///< ... and height, centred on the UAV's position, m (> 0).
   double garbage = 0.0;                ///< Fault injection: probability that a scan is all NaN, [0, 1].
+  /// Full flight: the laser fixed to the tilting body (true: the scan plane is B's xy plane), or level
+  /// on a stabilized mount (false, the default: docs/lidar.md, "The scanner").
+  bool body_fixed = false;
   lidar::ExtractorParams extraction;   ///< The onboard extraction (copied into AgentConfig::lidar).
 };
 

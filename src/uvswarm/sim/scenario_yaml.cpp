@@ -166,6 +166,7 @@ void read_swarm(MapReader& r, Scenario& s) {
   if (!r.has("goal_margin")) sw.agent.goal_margin_m = -1.0;
   sw.agent.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
   if (!r.has("altitude_band")) sw.agent.altitude_band_m = -1.0;
+  sw.agent.min_altitude_m = r.number("min_altitude", 0.0, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
   bool printed = false;
   sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);
@@ -205,6 +206,7 @@ void read_uvdar(MapReader& u, Scenario& s) {
   c.sun_elevation_rad = u.number("sun_elevation", c.sun_elevation_rad, -M_PI_2, M_PI_2);
   c.sun_radius_px = u.number("sun_radius", c.sun_radius_px, 0.0, 200.0, kExclusive);
   c.reflections = u.integer("reflections", c.reflections, 0, 50);
+  c.body_fixed = u.boolean("body_fixed", c.body_fixed);
   u.finish();
 }
 
@@ -218,6 +220,7 @@ void read_lidar(MapReader& l, Scenario& s) {
   c.body_radius_m = l.number("body_radius", c.body_radius_m, 0.0, 10.0, kExclusive);
   c.body_height_m = l.number("body_height", c.body_height_m, 0.0, 10.0, kExclusive);
   c.garbage = l.number("garbage", c.garbage, 0.0, 1.0);
+  c.body_fixed = l.boolean("body_fixed", c.body_fixed);
   lidar::ExtractorParams& e = c.extraction;
   e.circle_max_radius_m = l.number("circle_max_radius", e.circle_max_radius_m, 0.0, 10.0, kExclusive);
   const std::string method = l.choice("circle_method", "fit", {"fit", "chord"});
@@ -392,6 +395,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
   // With GNSS (full flight) the own estimate is metres off: aim at the packing disc itself.
   if (s.swarm.agent.goal_margin_m < 0.0) s.swarm.agent.goal_margin_m = s.flight.model == FlightModel::kFull ? kFullFlightGoalMargin_m : 0.0;
+  // Both halves of a sensor know its mount: the synthesis (sim) and the onboard software.
+  s.swarm.agent.uvdar_body_fixed = s.neighbors.uvdar.body_fixed;
+  s.swarm.agent.lidar_body_fixed = s.obstacles.lidar.body_fixed;
   if (s.swarm.agent.altitude_band_m < 0.0 && s.neighbors.model != NeighborModel::kUvdar &&
       s.neighbors.model != NeighborModel::kUvdarPoints)
     s.swarm.agent.altitude_band_m = 0.0;

@@ -36,6 +36,7 @@ Simulator::Simulator(const Scenario& sc, int threads)
   state_.p_W = sc.swarm.start.positions_W;
   state_.v_W.assign(n, Vec3::Zero());
   state_.yaw_rad.assign(n, sc.swarm.start.yaw_rad);
+  state_.R_HB.assign(n, Mat3::Identity());
   agents_.reserve(n);
   if (sc.flight.model == FlightModel::kFull) {
     // Every UAV rests on the ground below its start position and climbs to its start altitude.
@@ -100,7 +101,7 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
     }
 
     if (uv_) {
-      const UvTruth truth{t, &state_.p_W, &state_.v_W, &state_.yaw_rad};
+      const UvTruth truth{t, &state_.p_W, &state_.v_W, &state_.yaw_rad, sc_.neighbors.uvdar.body_fixed ? &state_.R_HB : nullptr};
       uv_->sense(i, truth, uv_grid_, frame);
     } else if (neighbor_tick) {
       auto& measured = scratch_[i];
@@ -121,7 +122,7 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
       frame.neighbors_updated = true;
     }
     if (obstacle_tick && lidar_) {
-      lidar_->sense(i, t, state_.p_W, state_.yaw_rad, lidar_grid_, frame);
+      lidar_->sense(i, t, state_.p_W, state_.yaw_rad, sc_.obstacles.lidar.body_fixed ? state_.R_HB[i] : Mat3::Identity(), lidar_grid_, frame);
     } else if (obstacle_tick) {
       synthesize_obstacles(sc_.obstacles, obstacles_, state_.p_W[i], state_.yaw_rad[i], sc_.swarm.body_radius_m, frame);
       frame.obstacles_updated = true;
@@ -166,7 +167,7 @@ void Simulator::fly(int begin, int end) {
   if (flight_) {
     // Full flight: the rigid body under the agent's motor commands; SimState follows it.
     for (int i = begin; i < end; ++i) {
-      flight_->fly(i, commands_[i].throttle, dt, state_.p_W[i], state_.v_W[i], state_.yaw_rad[i]);
+      flight_->fly(i, commands_[i].throttle, dt, state_.p_W[i], state_.v_W[i], state_.yaw_rad[i], state_.R_HB[i]);
     }
     return;
   }

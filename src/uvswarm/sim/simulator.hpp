@@ -24,6 +24,10 @@ struct SimState {
   std::vector<Vec3> p_W;        ///< Positions, m.
   std::vector<Vec3> v_W;        ///< Velocities, m/s.
   std::vector<double> yaw_rad;  ///< Headings, rad.
+  /// Tilts: the attitude of each body in its heading frame H (R_WB = Rz(yaw) R_HB). Identity at the
+  /// kinematic level (level flight); at the full level the rigid body's, which the UV cameras and the
+  /// laser are synthesized with.
+  std::vector<Mat3> R_HB;
 };
 
 /// One row of metrics.csv.

@@ -12,7 +12,6 @@ namespace uvswarm::sim {
 namespace {
 
 using geometry::Mat3;
-using geometry::rotate_yaw;
 using geometry::Vec2;
 
 constexpr double kOtherBodyRadius_m = 0.2;  // A UAV body that hides LEDs behind it, m.
@@ -149,10 +148,14 @@ void UvSensorSim::blobs_for_camera(int observer, int camera, double t_frame, con
   const auto o = static_cast<std::size_t>(observer);
   const double dt = t_frame - truth.t_s;
   const Vec3 p_obs = (*truth.p_W)[o] + (*truth.v_W)[o] * dt;
-  const double yaw_obs = (*truth.yaw_rad)[o];
+  auto attitude_W = [&](std::size_t k) -> Mat3 {
+    const Mat3 R_WH = geometry::yaw_matrix((*truth.yaw_rad)[k]);
+    return truth.R_HB ? Mat3(R_WH * (*truth.R_HB)[k]) : R_WH;
+  };
+  const Mat3 R_WB_obs = attitude_W(o);
   const uvdar::CameraMount& mount = mounts_[static_cast<std::size_t>(camera)];
-  const Vec3 p_cam = p_obs + rotate_yaw(yaw_obs, mount.t_BC_m);
-  const Mat3 R_WC = geometry::yaw_matrix(yaw_obs) * mount.R_BC;
+  const Vec3 p_cam = p_obs + R_WB_obs * mount.t_BC_m;
+  const Mat3 R_WC = R_WB_obs * mount.R_BC;
   const Mat3 R_CW = R_WC.transpose();
   const uvdar::RenderParams& rp = renderer_.params();
   const double half_exposure = 0.5 * cfg_.exposure_s;
@@ -169,7 +172,7 @@ void UvSensorSim::blobs_for_camera(int observer, int camera, double t_frame, con
   for (int j : a.near) {
     const auto js = static_cast<std::size_t>(j);
     const Vec3 p_j = (*truth.p_W)[js] + (*truth.v_W)[js] * dt;
-    const double yaw_j = (*truth.yaw_rad)[js];
+    const Mat3 R_WB_j = attitude_W(js);
     const double on = book_.on_fraction(id_of(j), agents_[js].led_phase_s, t_frame - half_exposure, t_frame + half_exposure);
     if (on <= 0.0) continue;
     const bool own = j == observer;
@@ -178,14 +181,14 @@ void UvSensorSim::blobs_for_camera(int observer, int camera, double t_frame, con
     // Obstacles: test the centre line with a margin first; only near-misses are tested per marker.
     const bool maybe_blocked = !own && blocked_by_obstacles(obstacles_, p_cam, p_j, 0.35);
     for (std::size_t m = 0; m < marker_points_B_.size(); ++m) {
-      const Vec3 q = p_j + rotate_yaw(yaw_j, marker_points_B_[m]);
+      const Vec3 q = p_j + R_WB_j * marker_points_B_[m];
       const Vec3 to_cam = p_cam - q;
       const double dist = to_cam.norm();
       if (!(dist > 1e-3)) continue;
       const Vec3 u = to_cam / dist;
       double energy = 0.0;
       for (int l : leds_at_[m]) {
-        const double rel = layout_.relative_intensity(rotate_yaw(yaw_j, layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(u));
+        const double rel = layout_.relative_intensity((R_WB_j * layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(u));
         if (rel > 0.0) energy += uvdar::led_energy_dn(rp, dist, rel, on);
       }
       if (energy <= 0.0) continue;

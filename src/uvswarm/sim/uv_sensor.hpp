@@ -2,7 +2,8 @@
 //
 // Per agent, every camera frame (the cameras of one UAV are triggered together, at fps, with a
 // random trigger offset per UAV) and per other UAV within `max_range_m`:
-//   for every LED of the target's layout: position and axis in W at the frame time (positions are
+//   for every LED of the target's layout (cameras and LEDs are body-fixed: both bodies' full
+//   attitudes, heading and tilt, place them): position and axis in W at the frame time (positions are
 //   extrapolated from the tick with the velocity); the LED shines toward the camera when the camera
 //   is inside its cone (relative intensity cos^m); its blink state is the on-fraction of the
 //   target's code during the exposure (the target's LED clock has its own random offset); the line
@@ -40,6 +41,8 @@ struct UvTruth {
   const std::vector<Vec3>* p_W = nullptr;
   const std::vector<Vec3>* v_W = nullptr;
   const std::vector<double>* yaw_rad = nullptr;
+  /// Tilts R_HB (R_WB = Rz(yaw) R_HB): cameras and LEDs are body-fixed. Null: every body level.
+  const std::vector<Mat3>* R_HB = nullptr;
 };
 
 class UvSensorSim {
