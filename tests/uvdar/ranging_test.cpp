@@ -48,6 +48,37 @@ TEST(Ranging, ThreeMarkersWithoutNoiseGiveThePositionWithinCentimetres) {
   }
 }
 
+// A tilted observer (R_HB from its AHRS) and a target upright in H: told the tilt, the ranger fits
+// the upright target in H and recovers its position in B as well as a level observer would; taking
+// the target upright in B instead (no tilt given) it is worse.
+TEST(Ranging, ATiltedObserverToldItsTiltRangesAsWellAsALevelOne) {
+  const Ranger r = left_ranger();
+  const Mat3 T = (Eigen::AngleAxisd(0.15, Vec3::UnitX()) * Eigen::AngleAxisd(-0.12, Vec3::UnitY())).toRotationMatrix();
+  const auto pts = r.layout().marker_points_B();
+  for (double d : {3.0, 6.0}) {
+    const Vec3 p_H(0.5, d, 0.2);
+    const double psi = std::numbers::pi / 4;
+    std::vector<int> vis;
+    r.visible_points(p_H, psi, T * r.mount().t_BC_m, vis);
+    std::vector<MarkerPixel> m;
+    for (int j : vis) {
+      const Vec3 q_H = p_H + Eigen::AngleAxisd(psi, Vec3::UnitZ()).toRotationMatrix() * pts[static_cast<std::size_t>(j)];
+      const Pixel px = project_C(r.model(), r.mount().R_BC.transpose() * (T.transpose() * q_H - r.mount().t_BC_m));
+      m.push_back({px.col_px, px.row_px});
+    }
+    ASSERT_EQ(m.size(), 3u);
+    RelativeFix told, level;
+    ASSERT_TRUE(r.estimate(m, T, told));
+    ASSERT_TRUE(r.estimate(m, level));
+    const Vec3 p_B = T.transpose() * p_H;
+    EXPECT_LT((told.p_B - p_B).norm(), 0.02 * d) << d;
+    EXPECT_GT((level.p_B - p_B).norm(), 2.0 * (told.p_B - p_B).norm()) << d;
+    // The covariance is in B: along the line of sight it is the distance's.
+    const Vec3 los = p_B.normalized();
+    EXPECT_LT(std::abs(told.p_B.norm() - p_B.norm()), 3.0 * std::sqrt(los.dot(told.cov_B * los)) + 1e-3) << d;
+  }
+}
+
 TEST(Ranging, TwoMarkersGiveTheDistanceWithinTheYawAmbiguity) {
   // Seen face on (yaw 0): two arm ends 0.346 m apart. Two markers leave the yaw open (they may
   // also be the outer two of three with the third too faint to see), which leaves the distance

@@ -81,7 +81,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
       else pipeline_->push_points(static_cast<int>(c), f.t_s, f.points);
     }
     if (frame.t_s + 1e-9 >= next_uvdar_t_s_) {
-      for (const uvdar::NeighborFix& fx : pipeline_->measure()) {
+      // A body-fixed rig: the ranging takes the targets upright in H, with our own tilt now.
+      for (const uvdar::NeighborFix& fx : pipeline_->measure(config_.uvdar_body_fixed ? own_.R_HB : geometry::Mat3::Identity())) {
         // The fix is in the cameras' frame B at the frame time: body-fixed, R_WB = Rz(yaw) R_HB of our
         // own estimate then; on a level mount Rz(yaw).
         const OwnState& o = own_at(fx.t_s);

@@ -56,7 +56,7 @@ void Pipeline::push_points(int camera, double t_s, const std::vector<Point>& poi
   }
 }
 
-const std::vector<NeighborFix>& Pipeline::measure() {
+const std::vector<NeighborFix>& Pipeline::measure(const Mat3& R_HB) {
   const auto t0 = timing_ ? Clock::now() : Clock::time_point{};
   fixes_.clear();
   ids_.clear();
@@ -95,7 +95,7 @@ const std::vector<NeighborFix>& Pipeline::measure() {
             std::hypot(seed.x_px - b.x_px, seed.y_px - b.y_px) <= config_.cluster_split_px)
           markers_.push_back({b.x_px, b.y_px});
       RelativeFix f;
-      if (c.ranger.estimate(markers_, f)) {
+      if (c.ranger.estimate(markers_, R_HB, f)) {
         per_camera_.push_back(f);
         newest = std::max(newest, c.t_s);
         ++cameras;

@@ -68,7 +68,9 @@ class Pipeline {
   void push_points(int camera, double t_s, const std::vector<Point>& points);
 
   /// Ranging and fusion of the current decoded markers; the result stays valid until the next call.
-  const std::vector<NeighborFix>& measure();
+  const std::vector<NeighborFix>& measure() { return measure(Mat3::Identity()); }
+  /// The same for an observer tilted by R_HB (Ranger::estimate): the targets are taken upright in H.
+  const std::vector<NeighborFix>& measure(const Mat3& R_HB);
 
   /// Points detected in the latest image of `camera` (for figures and tests).
   const std::vector<Point>& last_points(int camera) const { return cams_[static_cast<std::size_t>(camera)].points; }

@@ -73,11 +73,11 @@ void Ranger::ray_B(const MarkerPixel& m, Vec3& ray, double& sigma_rad) const {
   sigma_rad = params_.pixel_sigma_px / std::max(scale, 1.0);
 }
 
-void Ranger::visible_points(const Vec3& p_B, double psi_rad, std::vector<int>& out) const {
+void Ranger::visible_points(const Vec3& p, double psi_rad, const Vec3& t_lens, std::vector<int>& out) const {
   out.clear();
   for (std::size_t j = 0; j < points_B_.size(); ++j) {
-    const Vec3 q = p_B + rot_z(psi_rad, points_B_[j]);
-    const Vec3 to_cam = (mount_.t_BC_m - q).normalized();
+    const Vec3 q = p + rot_z(psi_rad, points_B_[j]);
+    const Vec3 to_cam = (t_lens - q).normalized();
     for (int l : leds_at_[j]) {
       const Vec3 axis = rot_z(psi_rad, layout_.leds[static_cast<std::size_t>(l)].axis_B);
       if (layout_.relative_intensity(axis.dot(to_cam)) > 0.0) {
@@ -111,7 +111,10 @@ Eigen::Matrix4d Ranger::fisher_information(const Vec3& p_B, double psi_rad, cons
   return info;
 }
 
-bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out) const {
+bool Ranger::estimate(const std::vector<MarkerPixel>& markers, const Mat3& R_HB, RelativeFix& out) const {
+  // Everything below is in the level frame L = H shifted to the observer's origin: rays and the lens
+  // rotated by R_HB; the fix goes back to B at the end.
+  const Vec3 t_lens = R_HB * mount_.t_BC_m;
   const int n = std::min(static_cast<int>(markers.size()), kMaxMarkers);
   if (n == 0) return false;
   std::array<Observation, kMaxMarkers> obs;
@@ -119,6 +122,7 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
   for (int k = 0; k < n; ++k) {
     double sigma = 0.0;
     ray_B(markers[static_cast<std::size_t>(k)], obs[static_cast<std::size_t>(k)].ray, sigma);
+    obs[static_cast<std::size_t>(k)].ray = R_HB * obs[static_cast<std::size_t>(k)].ray;
     obs[static_cast<std::size_t>(k)].basis = tangent_basis(obs[static_cast<std::size_t>(k)].ray);
     obs[static_cast<std::size_t>(k)].inv_sigma = 1.0 / sigma;
     mean += obs[static_cast<std::size_t>(k)].ray;
@@ -128,11 +132,12 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
   if (n == 1) {
     const Observation& o = obs[0];
     const double r = params_.single_marker_range_m;
-    out.p_B = mount_.t_BC_m + o.ray * r;
+    out.p_B = R_HB.transpose() * (t_lens + o.ray * r);
     const double sigma_across = r / o.inv_sigma + 0.3;  // Angular noise plus the marker's offset from the centre.
     const double s_along = params_.single_marker_range_sigma_m;
-    out.cov_B = s_along * s_along * o.ray * o.ray.transpose() +
-                sigma_across * sigma_across * (Mat3::Identity() - o.ray * o.ray.transpose());
+    const Vec3 ray_B = R_HB.transpose() * o.ray;
+    out.cov_B = s_along * s_along * ray_B * ray_B.transpose() +
+                sigma_across * sigma_across * (Mat3::Identity() - ray_B * ray_B.transpose());
     out.markers = 1;
     out.yaw_rad = 0.0;
     return true;
@@ -160,8 +165,8 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
   for (int hi = 0; hi < nh; ++hi) {
     const double psi = 2.0 * std::numbers::pi * hi / nh;
     // (a) Visible points at a probe distance along the mean ray, and the distance the spread implies.
-    Vec3 p = mount_.t_BC_m + u * kProbeRange_m;
-    visible_points(p, psi, visible);
+    Vec3 p = t_lens + u * kProbeRange_m;
+    visible_points(p, psi, t_lens, visible);
     double prior = 1.0;
     if (static_cast<int>(visible.size()) < n || visible.size() < 2) continue;
     if (static_cast<int>(visible.size()) > n) {
@@ -171,7 +176,7 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
       faced.clear();
       for (int j : visible) {
         const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(j)]);
-        const Vec3 to_cam = (mount_.t_BC_m - q).normalized();
+        const Vec3 to_cam = (t_lens - q).normalized();
         double best = 0.0;
         for (int l : leds_at_[static_cast<std::size_t>(j)])
           best = std::max(best, layout_.relative_intensity(rot_z(psi, layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(to_cam)));
@@ -184,16 +189,16 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
     double alpha_pred = 0.0;
     for (std::size_t a = 0; a < visible.size(); ++a)
       for (std::size_t b = a + 1; b < visible.size(); ++b) {
-        const Vec3 qa = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[a])]) - mount_.t_BC_m).normalized();
-        const Vec3 qb = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[b])]) - mount_.t_BC_m).normalized();
+        const Vec3 qa = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[a])]) - t_lens).normalized();
+        const Vec3 qb = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[b])]) - t_lens).normalized();
         alpha_pred = std::max(alpha_pred, std::acos(std::clamp(qa.dot(qb), -1.0, 1.0)));
       }
     if (alpha_pred <= 0.0) continue;
-    p = mount_.t_BC_m + u * (kProbeRange_m * alpha_pred / alpha_obs);
+    p = t_lens + u * (kProbeRange_m * alpha_pred / alpha_obs);
     // Match in left-to-right order.
     std::sort(visible.begin(), visible.end(), [&](int a, int b) {
-      return (p + rot_z(psi, points_B_[static_cast<std::size_t>(a)]) - mount_.t_BC_m).normalized().dot(h) <
-             (p + rot_z(psi, points_B_[static_cast<std::size_t>(b)]) - mount_.t_BC_m).normalized().dot(h);
+      return (p + rot_z(psi, points_B_[static_cast<std::size_t>(a)]) - t_lens).normalized().dot(h) <
+             (p + rot_z(psi, points_B_[static_cast<std::size_t>(b)]) - t_lens).normalized().dot(h);
     });
     // (b) Gauss-Newton on p.
     Mat3 H = Mat3::Identity();
@@ -205,7 +210,7 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
       chi2 = 0.0;
       for (int k = 0; k < n; ++k) {
         const Observation& o = obs[static_cast<std::size_t>(obs_order[static_cast<std::size_t>(k)])];
-        const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[static_cast<std::size_t>(k)])]) - mount_.t_BC_m;
+        const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[static_cast<std::size_t>(k)])]) - t_lens;
         const double rho = q.norm();
         if (!(rho > 1e-6)) { ok = false; break; }
         const Vec3 d = q / rho;
@@ -221,7 +226,7 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
       p += step;
     }
     if (!ok) continue;
-    const double range = (p - mount_.t_BC_m).norm();
+    const double range = (p - t_lens).norm();
     if (!(range >= params_.min_range_m && range <= params_.max_range_m)) continue;
     const Mat3 cov = H.inverse();
     if (!cov.allFinite()) continue;
@@ -251,8 +256,8 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out)
     const Vec3 dp = hy.p - mean_p;
     cov += w[static_cast<std::size_t>(i)] * (hy.cov + dp * dp.transpose());
   }
-  out.p_B = mean_p;
-  out.cov_B = cov / wsum;
+  out.p_B = R_HB.transpose() * mean_p;
+  out.cov_B = R_HB.transpose() * (cov / wsum) * R_HB;
   out.markers = n;
   return true;
 }

@@ -67,7 +67,12 @@ class Ranger {
 
   /// Estimates the target's position from its markers in this camera (>= 1). False when no
   /// hypothesis gives a finite solution within [min_range, max_range].
-  bool estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out) const;
+  bool estimate(const std::vector<MarkerPixel>& markers, RelativeFix& out) const {
+    return estimate(markers, Mat3::Identity(), out);
+  }
+  /// The same for an observer tilted by R_HB (its attitude in its heading frame H, from its own
+  /// AHRS): the target is taken upright in H rather than in B. The fix is still in B.
+  bool estimate(const std::vector<MarkerPixel>& markers, const Mat3& R_HB, RelativeFix& out) const;
 
   /// The marker's unit ray in B and its angular std (rad), for evaluation and fusion.
   void ray_B(const MarkerPixel& m, Vec3& ray, double& sigma_rad) const;
@@ -78,7 +83,11 @@ class Ranger {
   Eigen::Matrix4d fisher_information(const Vec3& p_B, double psi_rad, const std::vector<int>& visible) const;
 
   /// The layout's marker points visible from this camera when the target is at (p_B, psi).
-  void visible_points(const Vec3& p_B, double psi_rad, std::vector<int>& out) const;
+  void visible_points(const Vec3& p_B, double psi_rad, std::vector<int>& out) const {
+    visible_points(p_B, psi_rad, mount_.t_BC_m, out);
+  }
+  /// The same with the lens at `t_lens` (in the frame p is in).
+  void visible_points(const Vec3& p, double psi_rad, const Vec3& t_lens, std::vector<int>& out) const;
 
   const CameraMount& mount() const { return mount_; }
   const OcamModel& model() const { return model_; }
