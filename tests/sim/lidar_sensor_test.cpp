@@ -2,10 +2,13 @@
 // agent's SensorFrame, the scenario keys, garbage scans counted in the summary.
 #include "uvswarm/sim/lidar_sensor.hpp"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <string>
 
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/simulator.hpp"
@@ -15,7 +18,8 @@ namespace uvswarm::sim {
 namespace {
 
 std::string write_scenario(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  // One file per process: ctest runs the cases of this binary in parallel processes.
+  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }

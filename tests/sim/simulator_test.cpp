@@ -1,11 +1,14 @@
 // The simulator: determinism across thread counts, no allocation in the step loop, contacts.
 #include "uvswarm/sim/simulator.hpp"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <string>
 #include <new>
 
 // Counts every allocation of this test binary, to check the step loop makes none.
@@ -22,7 +25,8 @@ namespace uvswarm::sim {
 namespace {
 
 std::string write_scenario(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/" + name + ".yaml";
+  // One file per process: ctest runs the cases of this binary in parallel processes.
+  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
