@@ -70,6 +70,17 @@ auto members9(const T& x) {
 }
 
 template <typename T>
+auto members11(const T& x) {
+  const auto& [a, b, c, d, e, f, g, h, i, j, k] = x;
+  return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
+                  std::remove_cvref_t<decltype(c)>, std::remove_cvref_t<decltype(d)>,
+                  std::remove_cvref_t<decltype(e)>, std::remove_cvref_t<decltype(f)>,
+                  std::remove_cvref_t<decltype(g)>, std::remove_cvref_t<decltype(h)>,
+                  std::remove_cvref_t<decltype(i)>, std::remove_cvref_t<decltype(j)>,
+                  std::remove_cvref_t<decltype(k)>>{};
+}
+
+template <typename T>
 auto members10(const T& x) {
   const auto& [a, b, c, d, e, f, g, h, i, j] = x;
   return TypeList<std::remove_cvref_t<decltype(a)>, std::remove_cvref_t<decltype(b)>,
@@ -103,7 +114,7 @@ auto members3(const T& x) {
 }
 
 static_assert(std::is_aggregate_v<SensorFrame>);
-static_assert(std::is_same_v<decltype(members10(std::declval<const SensorFrame&>())),
+static_assert(std::is_same_v<decltype(members11(std::declval<const SensorFrame&>())),
                              TypeList<double,                          // t_s
                                       OwnState,                        // own
                                       bool,                            // neighbors_updated
@@ -113,8 +124,12 @@ static_assert(std::is_same_v<decltype(members10(std::declval<const SensorFrame&>
                                       std::vector<ObstacleLine>,       // lines
                                       std::vector<UvFrame>,            // uv
                                       uvswarm::lidar::LaserScan,       // scan
-                                      uvswarm::flight::FlightSensors>>,  // flight
-              "SensorFrame must hold only the agent's own sensor outputs");
+                                      uvswarm::flight::FlightSensors,  // flight
+                                      // The opt-in radio of the collision-avoidance supervisor
+                                      // (flight.collision_avoidance, off by default; then empty,
+                                      // and summary.json says "communication": false).
+                                      std::vector<PredictionMessage>>>,  // radio
+              "SensorFrame must hold only the agent's own sensor outputs (and the opt-in radio)");
 // The flight sensors are the agent's own: time, IMU, AHRS attitude, GNSS fix, range finder.
 static_assert(std::is_same_v<decltype(members7(std::declval<const uvswarm::flight::FlightSensors&>())),
                              TypeList<double, uvswarm::flight::ImuSample, uvswarm::flight::AttitudeSample, bool,
@@ -152,7 +167,8 @@ TEST(NoCommunication, SensorFrameHasExactlyTheListedMembers) {
                              .range_min_m = 0.15, .range_max_m = 14.0, .roll_rad = 0.0, .pitch_rad = 0.0,
                              .ranges_m = std::vector<float>(1600, 3.0f)},
                     .flight = {.t_s = 1.5, .imu = {}, .attitude = {}, .gnss_fresh = true, .gnss = {.t_s = 1.5, .p_W = {1, 2, 3}},
-                               .range_fresh = false, .range = {}}};
+                               .range_fresh = false, .range = {}},
+                    .radio = {}};
   EXPECT_EQ(frame.t_s, 1.5);
   EXPECT_TRUE(frame.flight.gnss_fresh);
   EXPECT_EQ(frame.uv.size(), 1u);

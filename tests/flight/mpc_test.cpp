@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -149,6 +151,25 @@ TEST(MpcTracker, ClosedLoopStaysWithinTheBoxesAtEveryStep) {
   std::printf("closed loop: %ld axis QPs, mean %.1f, max %d iterations, %ld QPs with a softened box\n", mpc.stats().solves,
               static_cast<double>(mpc.stats().iterations) / mpc.stats().solves, mpc.stats().max_iterations,
               mpc.stats().softened);
+}
+
+// The supervisor's prediction: the model's own future along the plan it flies between replans.
+TEST(MpcTracker, PredictedPositionsAreThePlanTheModelFlies) {
+  MpcTracker mpc;
+  mpc.set_target({5, 0, 1}, 0.0);
+  mpc.step();  // Solves.
+  std::array<Vec3, 10> ahead;
+  mpc.predict_positions(0.01, ahead);
+  for (std::size_t k = 0; k < ahead.size(); ++k) {  // No replan within these 10 ticks.
+    const MpcReference& r = mpc.step();
+    EXPECT_LT((r.p_W - ahead[k]).norm(), 1e-9) << k;
+  }
+  std::array<Vec3, 40> horizon;
+  mpc.predict_positions(0.2, horizon);
+  for (const Vec3& p : horizon) EXPECT_LT(p.x(), 5.05);  // The plan's own slight overshoot, no more.
+  EXPECT_LT(horizon[4].x(), 2.5);                       // 1 s ahead: under way (2 m/s^2 from rest).
+  EXPECT_NEAR(horizon.back().x(), 5.0, 0.05);  // 8 s ahead: arrived.
+  EXPECT_NEAR(horizon.back().z(), 1.0, 0.05);
 }
 
 TEST(MpcTracker, FiveMetreStepRespectsMediumLimitsAndSettles) {

@@ -92,6 +92,8 @@ class FlightStack {
   bool landing() const { return phase_ == FlightPhase::kLanding; }
   const flight::FlightEstimate& flight_estimate() const { return estimate_; }
   const flight::MpcStats& mpc_stats() const { return mpc_.stats(); }
+  /// The MPC's predicted positions step_s, 2 step_s, ... ahead (the supervisor's message), m.
+  void predict_positions(double step_s, std::span<Vec3> out) const { mpc_.predict_positions(step_s, out); }
   const flight::EstimatorState& estimator_state() const { return estimator_state_; }
   std::optional<double> takeoff_done_s() const { return takeoff_done_s_; }
   std::optional<double> landed_s() const { return landed_s_; }

@@ -48,6 +48,7 @@ Onboard::Onboard(AgentConfig config)
   neighbor_ids_.reserve(64);
   grounded_.reserve(64);
   particles_.reserve(80);
+  heard_.reserve(64);
 }
 
 const OwnState& Onboard::own_at(double t_s) const {
@@ -106,6 +107,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
     circles_.assign(frame.circles.begin(), frame.circles.end());
     lines_.assign(frame.lines.begin(), frame.lines.end());
   }
+
+  if (config_.supervisor) supervise(frame);
 
   // The model runs at its own rate lambda (at the full flight level: once airborne).
   bool model_ran = false;
@@ -318,7 +321,44 @@ void Onboard::run_model(const SensorFrame& frame) {
   }
   // r_d = v_i / lambda (eq. (8)); with the approach cap, of the capped velocity.
   command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, v_H == trace_.out.v_mps ? trace_.out.r_d_m : Vec3(v_H / config_.model.rate_hz));
+  if (config_.supervisor && avoiding(frame.t_s) && !(flight_ && flight_->landing())) {
+    // Yielding to a higher-priority UAV (collision_supervisor.hpp): slower, and up to its altitude + climb.
+    Vec3& v = command_.v_ref_W;
+    v.head<2>() *= config_.supervisor->slow_factor;
+    v.z() = std::clamp(avoid_z_m_ - own.p_W.z(), -config_.model.max_speed_mps, config_.model.max_speed_mps);
+    command_.p_ref_W = own.p_W + v / config_.model.rate_hz;
+  }
   command_.yaw_ref_rad = own.yaw_rad;
+}
+
+void Onboard::supervise(const SensorFrame& frame) {
+  const SupervisorParams& p = *config_.supervisor;
+  for (const PredictionMessage& m : frame.radio) {
+    if (m.sender == config_.radio_id) continue;
+    auto it = std::find_if(heard_.begin(), heard_.end(), [&](const PredictionMessage& h) { return h.sender == m.sender; });
+    if (it == heard_.end()) heard_.push_back(m);
+    else if (m.t_s >= it->t_s) *it = m;
+  }
+  broadcast_fresh_ = false;
+  if (!flight_ || !flight_->swarming() || frame.t_s + 1e-9 < next_broadcast_t_s_) return;
+  broadcast_.sender = config_.radio_id;
+  broadcast_.t_s = frame.t_s;
+  flight_->predict_positions(PredictionMessage::kStep_s, broadcast_.p_W);
+  broadcast_fresh_ = true;
+  next_broadcast_t_s_ = frame.t_s + p.broadcast_period_s;
+  if (flight_->landing()) return;
+  for (const PredictionMessage& m : heard_) {
+    if (frame.t_s - m.t_s > p.message_timeout_s) continue;
+    const Conflict c = find_conflict(broadcast_, m, p);
+    if (!c.found) continue;
+    if (!avoiding(frame.t_s)) {
+      ++avoidance_manoeuvres_;
+      avoid_z_m_ = c.other_z_m + p.climb_m;
+    } else {
+      avoid_z_m_ = std::max(avoid_z_m_, c.other_z_m + p.climb_m);
+    }
+    avoid_until_s_ = frame.t_s + p.hold_s;
+  }
 }
 
 }  // namespace uvswarm::agent

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "uvswarm/agent/approach_cap.hpp"
+#include "uvswarm/agent/collision_supervisor.hpp"
 #include "uvswarm/agent/flight_stack.hpp"
 #include "uvswarm/agent/neighbor_tracker.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
@@ -48,6 +49,9 @@ struct AgentConfig {
   /// taken to H with the own AHRS tilt, OwnState::R_HB) or on a level, stabilized mount (false).
   bool uvdar_body_fixed = false;
   bool lidar_body_fixed = false;
+  /// The optional collision-avoidance supervisor (communicates; full flight only): set to turn it on.
+  std::optional<SupervisorParams> supervisor;
+  int radio_id = -1;  ///< This UAV's priority in the supervisor's messages (the simulator: its index).
   double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
   double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
   /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through
@@ -122,6 +126,11 @@ class Onboard {
   const LidarCounts& lidar_counts() const { return lidar_counts_; }
   /// The flight stack (null at the kinematic level).
   const FlightStack* flight_stack() const { return flight_.get(); }
+  /// The supervisor's message broadcast at this step (null when none: not due, or no supervisor).
+  const PredictionMessage* broadcast() const { return broadcast_fresh_ ? &broadcast_ : nullptr; }
+  /// Avoidance manoeuvres the supervisor started (conflicts after a quiet spell), and whether one is on.
+  long avoidance_manoeuvres() const { return avoidance_manoeuvres_; }
+  bool avoiding(double t_s) const { return t_s < avoid_until_s_; }
   /// The own state the last step used (the estimate at the full flight level).
   const OwnState& own() const { return own_; }
 
@@ -156,6 +165,16 @@ class Onboard {
   std::vector<Grounded> grounded_;                   // Neighbors seen resting on the ground (full flight).
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
+  // The supervisor (config_.supervisor): latest message heard per sender, our own last broadcast,
+  // and the manoeuvre in force.
+  void supervise(const SensorFrame& frame);
+  std::vector<PredictionMessage> heard_;
+  PredictionMessage broadcast_;
+  bool broadcast_fresh_ = false;
+  double next_broadcast_t_s_ = -1.0;
+  double avoid_until_s_ = -1.0;
+  double avoid_z_m_ = 0.0;
+  long avoidance_manoeuvres_ = 0;
   int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).
   swarm::CirculationStall circulation_stall_;  // Stall watch of that side (swarm::circulation_after_stall).
   int goal_index_ = 0;

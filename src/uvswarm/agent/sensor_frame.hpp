@@ -3,6 +3,7 @@
 // the ROS adapters do. Containers keep their capacity between ticks: no allocation in the loop.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "uvswarm/flight/sensors.hpp"
@@ -53,6 +54,18 @@ struct UvFrame {
   std::vector<uvdar::Point> points;   ///< uvdar-points level: detected marker centroids (no image).
 };
 
+/// The radio of the optional collision-avoidance supervisor (REFERENCE §3; the scenario's
+/// `flight.collision_avoidance`, off by default): a UAV's predicted positions, broadcast at 2 Hz.
+/// It is the only communication in uvswarm and exists only when a scenario asks for it (the summary
+/// then says `"communication": true`); otherwise SensorFrame::radio stays empty.
+struct PredictionMessage {
+  static constexpr int kPoints = 40;
+  static constexpr double kStep_s = 0.2;
+  int sender = -1;                   ///< The sender's priority: the one with the larger number yields.
+  double t_s = 0.0;                  ///< Sent at, s; point k is predicted for t_s + (k + 1) kStep_s.
+  std::array<Vec3, kPoints> p_W{};   ///< Predicted positions in the shared (GNSS) frame W, m.
+};
+
 /// Everything one agent's sensors delivered at time t_s.
 struct SensorFrame {
   double t_s = 0.0;                          ///< Time of this frame, s.
@@ -67,8 +80,11 @@ struct SensorFrame {
   /// The flight controller's own sensors (the full flight level: IMU, AHRS every tick, GNSS at 10 Hz,
   /// range finder). At that level `own` is not filled: the onboard estimator makes the own state.
   flight::FlightSensors flight;
+  /// The supervisor's radio: messages received this tick (empty unless the scenario enables it).
+  std::vector<PredictionMessage> radio;
 
   void clear_outputs() {
+    radio.clear();
     neighbors_updated = obstacles_updated = false;
     neighbors.clear();
     circles.clear();

@@ -319,6 +319,16 @@ void MpcTracker::advance(std::array<AxisState, 4>& state, double t0_s, double t1
   }
 }
 
+void MpcTracker::predict_positions(double step_s, std::span<geometry::Vec3> out) const {
+  std::array<AxisState, 4> s = state_;
+  double t = plan_age_s_;
+  for (geometry::Vec3& p : out) {
+    advance(s, t, t + step_s);
+    t += step_s;
+    p = {s[kX].p, s[kY].p, s[kZ].p};
+  }
+}
+
 void MpcTracker::publish() {
   std::array<AxisState, 4> ahead = state_;
   advance(ahead, plan_age_s_, plan_age_s_ + params_.feedforward_lead_s);

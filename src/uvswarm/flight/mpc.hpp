@@ -179,6 +179,9 @@ class MpcTracker {
   std::span<const double> node_times_s() const { return node_times_s_; }
   /// The last plan of one axis: its QP solution (x_0 .. x_N at the node times, inputs, duals).
   const QpSolution& plan(Axis axis) const { return plans_[axis]; }
+  /// The model's positions step_s, 2 step_s, ... ahead along the last plan (out.size() of them;
+  /// beyond the horizon the plan's last state drifts on with zero snap), m. No allocation.
+  void predict_positions(double step_s, std::span<geometry::Vec3> out) const;
   const MpcStats& stats() const { return stats_; }
   const MpcParams& params() const { return params_; }
   const ConstraintSet& constraints() const { return limits_; }

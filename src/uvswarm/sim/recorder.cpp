@@ -156,7 +156,8 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
   j["settled_spacing_m"] = r.settled_spacing_m;
   j["perception"] = {{"neighbors", to_string(s.neighbors.model)}, {"obstacles", to_string(s.obstacles.model)}};
   j["flight"] = to_string(s.flight.model);
-  j["communication"] = false;
+  // The one invariant (DESIGN §2) holds unless a scenario turned on the supervisor's radio.
+  j["communication"] = s.flight.collision_avoidance;
   j["obstacles"] = {{"cylinders", s.world.cylinders.size()}, {"walls", s.world.walls.size()}};
   j["model"] = {{"neighbor_radius_m", m.neighbor_radius_m},     {"obstacle_radius_m", m.obstacle_radius_m},
                 {"rate_hz", m.rate_hz},                         {"max_speed_mps", m.max_speed_mps},
@@ -173,6 +174,8 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                          {"took_off", f.took_off}, {"takeoff_time_max_s", f.takeoff_time_max_s},
                          {"land", s.flight.land}, {"landed", f.landed},
                          {"min_altitude_m", s.swarm.agent.min_altitude_m},
+                         {"collision_avoidance", s.flight.collision_avoidance},
+                         {"radio_messages", f.radio_messages}, {"avoidance_manoeuvres", f.avoidance_manoeuvres},
                          {"estimator_rmse_m", f.estimator_rmse_m},
                          {"estimator_horizontal_rmse_m", f.estimator_horizontal_rmse_m},
                          {"estimator_vertical_rmse_m", f.estimator_vertical_rmse_m},

@@ -99,6 +99,10 @@ struct FlightParams {
   double trajectory_lead_s = 0.7;      ///< The MPC's reference follows the model's velocity this long, s (agent/flight_stack.hpp).
   double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/flight_stack.hpp).
   double approach_decel = 0.5;         ///< Approach-speed cap toward obstacles and neighbors: braking at this x a_max (0: off; agent/flight_stack.hpp).
+  /// The decentralized collision-avoidance supervisor (agent/collision_supervisor.hpp). It
+  /// communicates (the UAVs broadcast their predicted positions), so it is off unless a scenario
+  /// says so; the summary reports "communication": true when it is on. Full flight only.
+  bool collision_avoidance = false;
 };
 
 /// Start of the swarm: explicit positions, or a random region with a minimum spacing.

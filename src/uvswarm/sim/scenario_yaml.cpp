@@ -290,6 +290,9 @@ void read_flight(std::optional<MapReader> r, Scenario& s) {
   s.flight.trajectory_lead_s = r->number("trajectory_lead", s.flight.trajectory_lead_s, 0.0, 10.0, kExclusive);
   s.flight.braking_margin = r->number("braking_margin", s.flight.braking_margin, 0.0, 10.0);
   s.flight.approach_decel = r->number("approach_decel", s.flight.approach_decel, 0.0, 1.0);
+  s.flight.collision_avoidance = r->boolean("collision_avoidance", s.flight.collision_avoidance);
+  if (s.flight.collision_avoidance && s.flight.model != FlightModel::kFull)
+    r->fail("collision_avoidance", "flight.collision_avoidance needs flight.model 'full' (it shares the MPC's predicted positions)");
   if (s.flight.model == FlightModel::kFull) {
     try {
       s.flight.airframe = flight::airframe_by_name(s.flight.airframe_name);
@@ -433,6 +436,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     fc->braking_margin_factor = s.flight.braking_margin;
     fc->approach_decel_fraction = s.flight.approach_decel;
     s.swarm.agent.flight = std::move(fc);
+    if (s.flight.collision_avoidance) s.swarm.agent.supervisor = agent::SupervisorParams{};
   }
 
   if (s.obstacles.model == ObstacleModel::kLidar)

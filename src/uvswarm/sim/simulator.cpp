@@ -44,6 +44,7 @@ Simulator::Simulator(const Scenario& sc, int threads)
     for (int i = 0; i < n; ++i) {
       agent::AgentConfig c = sc.swarm.agent;
       c.takeoff_altitude_m = sc.swarm.start.positions_W[i].z();
+      c.radio_id = i;
       agents_.emplace_back(std::move(c));
       state_.p_W[i] = flight_->body(i).p_W;
     }
@@ -90,6 +91,7 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
     agent::SensorFrame& frame = frames_[i];
     frame.clear_outputs();
     frame.t_s = t;
+    if (!radio_inbox_.empty()) frame.radio.assign(radio_inbox_.begin(), radio_inbox_.end());
     if (flight_) {
       // Full flight: the flight controller's sensors; the onboard estimator makes the own state.
       flight_->sense(i, state_.tick, t, frame.flight);
@@ -221,6 +223,15 @@ void Simulator::check_contacts() {
   }
 }
 
+void Simulator::relay_radio() {
+  // In agent order (deterministic whatever the thread count); delivered at the next tick.
+  radio_outbox_.clear();
+  for (const auto& a : agents_)
+    if (const agent::PredictionMessage* m = a.broadcast()) radio_outbox_.push_back(*m);
+  radio_messages_ += static_cast<long>(radio_outbox_.size());
+  std::swap(radio_inbox_, radio_outbox_);
+}
+
 void Simulator::step(RunObserver* sample) {
   const bool neighbor_tick = state_.tick % neighbor_period_ticks_ == 0;
   const bool obstacle_tick = state_.tick % obstacle_period_ticks_ == 0;
@@ -239,6 +250,7 @@ void Simulator::step(RunObserver* sample) {
     if (sample) sample->on_sample(*this);
     pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
   }
+  if (sc_.flight.collision_avoidance) relay_radio();
   ++state_.tick;
   state_.t_s = static_cast<double>(state_.tick) * sc_.dt_s;
   check_contacts();
@@ -325,6 +337,7 @@ RunSummary Simulator::run(RunObserver* obs) {
   if (flight_) {
     FlightSummary& fs = summary_.flight;
     fs = {};
+    fs.radio_messages = radio_messages_;
     EstimateError sum;
     long iterations = 0;
     for (std::size_t i = 0; i < agents_.size(); ++i) {
@@ -334,6 +347,7 @@ RunSummary Simulator::run(RunObserver* obs) {
         fs.takeoff_time_max_s = std::max(fs.takeoff_time_max_s, *st->takeoff_done_s());
       }
       if (st->landed_s()) ++fs.landed;
+      fs.avoidance_manoeuvres += agents_[i].avoidance_manoeuvres();
       const flight::MpcStats& m = st->mpc_stats();
       fs.mpc_solves += m.solves;
       iterations += m.iterations;

@@ -58,6 +58,8 @@ struct FlightSummary {
   double mpc_mean_iterations = 0.0;   ///< Interior-point iterations per axis QP.
   int mpc_max_iterations = 0;
   long mpc_inexact = 0, mpc_failures = 0, mpc_softened = 0;
+  long radio_messages = 0;            ///< Supervisor messages broadcast (flight.collision_avoidance; 0 otherwise).
+  long avoidance_manoeuvres = 0;      ///< Manoeuvres the supervisors started.
 };
 
 /// What a finished run reports (summary.json).
@@ -137,6 +139,11 @@ class Simulator {
   std::vector<agent::Onboard> agents_;
   std::vector<agent::SensorFrame> frames_;
   std::vector<agent::Command> commands_;
+  // flight.collision_avoidance: the supervisor's radio (an ideal broadcast: every message reaches every
+  // other UAV one tick later). The only communication, and only when the scenario asks for it.
+  std::vector<agent::PredictionMessage> radio_inbox_, radio_outbox_;
+  long radio_messages_ = 0;
+  void relay_radio();
   std::vector<world::Rng> neighbor_rng_;
   struct Pending { double deliver_t_s; agent::NeighborDetection det; };
   std::vector<std::vector<Pending>> pending_;   // Detections in flight (latency), per agent.

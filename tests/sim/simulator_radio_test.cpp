@@ -1,0 +1,71 @@
+// The simulator's radio: the optional collision-avoidance supervisor's messages (flight.collision_avoidance).
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "uvswarm/sim/recorder.hpp"
+#include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+std::string write_scenario(const std::string& name, const std::string& text) {
+  // One file per process: ctest runs the cases of this binary in parallel processes.
+  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The optional supervisor (flight.collision_avoidance): it communicates, so it is off by default and
+// the summary says when it was on. Two UAVs 4 m apart at one altitude are in conflict at once: the
+// lower-priority one (1) climbs to 3 m above the other and stays there while the conflict lasts.
+TEST(SimulatorRadio, CollisionAvoidanceSupervisorClimbsTheLowerPriorityUavAndIsReported) {
+  const char* pair = R"(
+name: pair
+duration: 20
+swarm:
+  count: 2
+  start: {positions: [[0, -2, 5], [0, 2, 5]]}
+perception:
+  neighbors: {model: ideal}
+flight: {model: full, land: false}
+)";
+  auto max_dz = [](Simulator& sim) {
+    double dz = 0.0;
+    for (int k = 0; k < 2000; ++k) {
+      sim.step();
+      dz = std::max(dz, sim.state().p_W[1].z() - sim.state().p_W[0].z());
+    }
+    return dz;
+  };
+  const Scenario off = load_scenario(write_scenario("pair", pair), {});
+  EXPECT_FALSE(off.flight.collision_avoidance);
+  Simulator quiet(off, 1);
+  EXPECT_LT(max_dz(quiet), 1.5);
+  EXPECT_TRUE(quiet.sensor_frame(1).radio.empty());
+  const auto j_off = summary_json(off, quiet.run(), RunInfo{});
+  EXPECT_EQ(j_off["communication"], false);
+
+  const Scenario on = load_scenario(write_scenario("pair", pair), {"flight.collision_avoidance=true"});
+  Simulator talk(on, 1);
+  EXPECT_GT(max_dz(talk), 2.5);
+  EXPECT_GE(talk.onboard(1).avoidance_manoeuvres(), 1);
+  EXPECT_EQ(talk.onboard(0).avoidance_manoeuvres(), 0);  // 0 has priority.
+  const RunSummary r = talk.run();
+  EXPECT_GT(r.flight.radio_messages, 2L * 2 * 10);  // 2 Hz each over the ~15 s swarming.
+  const auto j = summary_json(on, r, RunInfo{});
+  EXPECT_EQ(j["communication"], true);
+  EXPECT_EQ(j["flight_stack"]["collision_avoidance"], true);
+  EXPECT_GE(j["flight_stack"]["avoidance_manoeuvres"].get<long>(), 1);
+  const std::vector<std::string> kinematic{"flight.collision_avoidance=true", "flight.model=kinematic"};
+  EXPECT_THROW(load_scenario(write_scenario("pair", pair), kinematic), world::InputError);
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
