@@ -67,5 +67,34 @@ flight: {model: full, land: false}
   EXPECT_THROW(load_scenario(write_scenario("pair", pair), kinematic), world::InputError);
 }
 
+// The radio keeps runs deterministic whatever the thread count: 40 UAVs (above the simulator's
+// threshold for parallel ticks), the supervisor on, one and two threads, bit-identical.
+TEST(SimulatorRadio, SupervisorRunsAreBitIdenticalForOneAndTwoThreads) {
+  const Scenario s = load_scenario(write_scenario("radio40", R"(
+name: radio40
+duration: 10
+swarm:
+  count: 40
+  start: {center: [0, 0, 5], radii: [12, 12, 1], min_spacing: 2.5}
+  goal: [30, 0, 5]
+perception:
+  neighbors: {model: ideal}
+flight: {model: full, collision_avoidance: true}
+)"),
+                                   {});
+  Simulator one(s, 1), two(s, 2);
+  for (int k = 0; k < 800; ++k) {
+    one.step();
+    two.step();
+  }
+  long manoeuvres = 0;
+  for (int i = 0; i < s.swarm.count; ++i) {
+    EXPECT_EQ(one.state().p_W[i], two.state().p_W[i]) << "agent " << i;
+    EXPECT_EQ(one.state().v_W[i], two.state().v_W[i]) << "agent " << i;
+    manoeuvres += one.onboard(i).avoidance_manoeuvres();
+  }
+  EXPECT_GT(manoeuvres, 0);  // The radio was in use.
+}
+
 }  // namespace
 }  // namespace uvswarm::sim
