@@ -299,11 +299,18 @@ void Onboard::run_model(const SensorFrame& frame) {
 
   // Full flight: cap the approach speed toward each perceived obstacle (FlightStackConfig).
   Vec3 v_H = trace_.out.v_mps;
+  const bool yielding = config_.supervisor && avoiding(frame.t_s) && !(flight_ && flight_->landing());
+  if (yielding) {
+    // Yielding to a higher-priority UAV (collision_supervisor.hpp): slower, and up to its altitude +
+    // climb; before the approach cap, so that the climb never closes on a neighbor faster than it.
+    v_H.head<2>() *= config_.supervisor->slow_factor;
+    v_H.z() = std::clamp(avoid_z_m_ - own.p_W.z(), -config_.model.max_speed_mps, config_.model.max_speed_mps);
+  }
   if (approach_cap_) v_H = cap_approach(v_H, v_i_H, circles_, lines_, neighbors_, *approach_cap_);
 
   // Figure 5: r_k = r_{k-1} + r_d with r_{k-1} the own position estimate.
   command_.v_ref_W = rotate_yaw(own.yaw_rad, v_H);
-  if (config_.altitude_band_m > 0.0 && has_goal) {
+  if (config_.altitude_band_m > 0.0 && has_goal && !yielding) {
     // Outside the band, no vertical velocity away from it; near its edge, slow down toward it.
     const double dz = own.p_W.z() - goals[goal_index_].z();
     const double room_up = config_.altitude_band_m - dz, room_down = config_.altitude_band_m + dz;
@@ -321,13 +328,6 @@ void Onboard::run_model(const SensorFrame& frame) {
   }
   // r_d = v_i / lambda (eq. (8)); with the approach cap, of the capped velocity.
   command_.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, v_H == trace_.out.v_mps ? trace_.out.r_d_m : Vec3(v_H / config_.model.rate_hz));
-  if (config_.supervisor && avoiding(frame.t_s) && !(flight_ && flight_->landing())) {
-    // Yielding to a higher-priority UAV (collision_supervisor.hpp): slower, and up to its altitude + climb.
-    Vec3& v = command_.v_ref_W;
-    v.head<2>() *= config_.supervisor->slow_factor;
-    v.z() = std::clamp(avoid_z_m_ - own.p_W.z(), -config_.model.max_speed_mps, config_.model.max_speed_mps);
-    command_.p_ref_W = own.p_W + v / config_.model.rate_hz;
-  }
   command_.yaw_ref_rad = own.yaw_rad;
 }
 
