@@ -2,8 +2,6 @@
 // agent's SensorFrame, the scenario keys, garbage scans counted in the summary.
 #include "uvswarm/sim/lidar_sensor.hpp"
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,15 +12,10 @@
 #include "uvswarm/sim/simulator.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
 
+#include "scenario_file.hpp"
+
 namespace uvswarm::sim {
 namespace {
-
-std::string write_scenario(const std::string& name, const std::string& text) {
-  // One file per process: ctest runs the cases of this binary in parallel processes.
-  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
-  std::ofstream(path) << text;
-  return path;
-}
 
 const char* kPair = R"(
 name: lidar_pair

@@ -1,6 +1,4 @@
 // The simulator's radio: the optional collision-avoidance supervisor's messages (flight.collision_avoidance).
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,15 +10,10 @@
 #include "uvswarm/sim/simulator.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
 
+#include "scenario_file.hpp"
+
 namespace uvswarm::sim {
 namespace {
-
-std::string write_scenario(const std::string& name, const std::string& text) {
-  // One file per process: ctest runs the cases of this binary in parallel processes.
-  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
-  std::ofstream(path) << text;
-  return path;
-}
 
 // The optional supervisor (flight.collision_avoidance): it communicates, so it is off by default and
 // the summary says when it was on. Two UAVs 4 m apart at one altitude are in conflict at once: the

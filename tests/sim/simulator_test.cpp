@@ -1,8 +1,6 @@
 // The simulator: determinism across thread counts, no allocation in the step loop, contacts.
 #include "uvswarm/sim/simulator.hpp"
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,6 +8,8 @@
 #include <fstream>
 #include <string>
 #include <new>
+
+#include "scenario_file.hpp"
 
 // Counts every allocation of this test binary, to check the step loop makes none.
 static std::atomic<long> g_allocations{0};
@@ -23,13 +23,6 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace uvswarm::sim {
 namespace {
-
-std::string write_scenario(const std::string& name, const std::string& text) {
-  // One file per process: ctest runs the cases of this binary in parallel processes.
-  const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid()) + ".yaml";
-  std::ofstream(path) << text;
-  return path;
-}
 
 const char* kForty = R"(
 name: forty

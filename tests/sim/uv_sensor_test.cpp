@@ -189,8 +189,10 @@ TEST(UvSensor, RenderedFramesAreDeterministic) {
   }
 }
 
-TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
-  const Vec3 offset(1.5, 6.0, 0.4);
+// Renders 1.5 s of the paper's two cameras of an observer (tilt R_HB, or level when null) with a
+// static target at `offset`, runs the pipeline on them and checks each fix taken to H (R_HB p_B) is
+// within 0.4 m of the target; returns the number of fixes.
+int static_target_fixes(const Vec3& offset, const Mat3* R_HB) {
   Pair pr(NeighborModel::kUvdar, offset);
   pr.sc.neighbors.uvdar.cameras = "paper";
   const ObstacleIndex idx(pr.sc.world, 21.0);
@@ -200,51 +202,34 @@ TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
   pc.mounts = uv.mounts();
   uvdar::Pipeline pipe(pc);
   agent::SensorFrame frame;
-  int fixes = 0;
-  for (int k = 1; k <= 90; ++k) {
-    uv.sense(0, pr.truth(k / 60.0), pr.grid, frame);
-    for (int c = 0; c < uv.cameras(); ++c)
-      if (frame.uv[static_cast<std::size_t>(c)].fresh) pipe.push_image(c, frame.uv[static_cast<std::size_t>(c)].t_s, frame.uv[static_cast<std::size_t>(c)].image);
-    if (k < 40 || k % 6 != 0) continue;
-    for (const auto& f : pipe.measure()) {
-      ASSERT_EQ(f.id, uv.id_of(1));
-      EXPECT_LT((f.fix.p_B - offset).norm(), 0.4);
-      ++fixes;
-    }
-  }
-  EXPECT_GE(fixes, 6);
-}
-
-// The pipeline on the frames of a tilted observer finds the target where it is in B (the fix in B
-// that Onboard takes to W with its own attitude).
-TEST(UvSensor, ThePipelineLocatesAStaticTargetFromATiltedObserversFrames) {
-  const Vec3 offset(1.5, 6.0, 0.4);
-  const Mat3 T = lidar::attitude_HL(0.08, -0.1);
-  Pair pr(NeighborModel::kUvdar, offset);
-  pr.sc.neighbors.uvdar.cameras = "paper";
-  const ObstacleIndex idx(pr.sc.world, 21.0);
-  UvSensorSim uv(pr.sc, idx);
-  uvdar::PipelineConfig pc;
-  pc.codebook = uv.codebook();
-  pc.mounts = uv.mounts();
-  uvdar::Pipeline pipe(pc);
-  agent::SensorFrame frame;
-  const std::vector<Mat3> tilt{T, Mat3::Identity()};
+  const std::vector<Mat3> tilt{R_HB ? *R_HB : Mat3::Identity(), Mat3::Identity()};
+  const Mat3 T = tilt[0];
   int fixes = 0;
   for (int k = 1; k <= 90; ++k) {
     UvTruth truth = pr.truth(k / 60.0);
-    truth.R_HB = &tilt;
+    if (R_HB) truth.R_HB = &tilt;
     uv.sense(0, truth, pr.grid, frame);
     for (int c = 0; c < uv.cameras(); ++c)
       if (frame.uv[static_cast<std::size_t>(c)].fresh) pipe.push_image(c, frame.uv[static_cast<std::size_t>(c)].t_s, frame.uv[static_cast<std::size_t>(c)].image);
     if (k < 40 || k % 6 != 0) continue;
     for (const auto& f : pipe.measure()) {
-      ASSERT_EQ(f.id, uv.id_of(1));
+      EXPECT_EQ(f.id, uv.id_of(1));
       EXPECT_LT((T * f.fix.p_B - offset).norm(), 0.4) << f.fix.p_B.transpose();
       ++fixes;
     }
   }
-  EXPECT_GE(fixes, 6);
+  return fixes;
+}
+
+TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
+  EXPECT_GE(static_target_fixes(Vec3(1.5, 6.0, 0.4), nullptr), 6);
+}
+
+// The pipeline on the frames of a tilted observer finds the target where it is in B (the fix in B
+// that Onboard takes to W with its own attitude).
+TEST(UvSensor, ThePipelineLocatesAStaticTargetFromATiltedObserversFrames) {
+  const Mat3 T = lidar::attitude_HL(0.08, -0.1);
+  EXPECT_GE(static_target_fixes(Vec3(1.5, 6.0, 0.4), &T), 6);
 }
 
 TEST(UvdarEval, ShortRunHasEveryFieldAndDecodesIds) {

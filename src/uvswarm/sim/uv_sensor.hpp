@@ -2,8 +2,8 @@
 //
 // Per agent, every camera frame (the cameras of one UAV are triggered together, at fps, with a
 // random trigger offset per UAV) and per other UAV within `max_range_m`:
-//   for every LED of the target's layout (cameras and LEDs are body-fixed: both bodies' full
-//   attitudes, heading and tilt, place them): position and axis in W at the frame time (positions are
+//   for every LED of the target's layout (placed with both bodies' full attitudes when UvTruth::R_HB
+//   is given, a body-fixed rig; level at their headings otherwise): position and axis in W at the frame time (positions are
 //   extrapolated from the tick with the velocity); the LED shines toward the camera when the camera
 //   is inside its cone (relative intensity cos^m); its blink state is the on-fraction of the
 //   target's code during the exposure (the target's LED clock has its own random offset); the line
