@@ -332,12 +332,21 @@ int cmd_uvdar_detect(const std::vector<std::string>& images, int threshold, cons
 
 // `uvdar-eval`: the UVDAR benchmark (sim/uvdar_eval.hpp) -> DIR/uvdar_eval.json, and a short
 // table on stdout.
-int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes, bool quiet) {
+int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes, const std::string& scenario,
+                   const std::vector<std::string>& sets, bool quiet) {
   const std::string out = out_arg.empty() ? "results/uvdar_eval" : out_arg;
   if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
     throw world::InputError("--out " + out + ": exists and is not a directory");
-  StagedDir staged(out);
   sim::UvdarEvalOptions opt;
+  if (!scenario.empty()) {
+    // Only the onboard ranging and neighbor-filter settings are taken from the scenario.
+    const sim::Scenario sc = sim::load_scenario(scenario, sets);
+    opt.ranging = sc.neighbors.uvdar.ranging;
+    opt.filter.decisive_reset = sc.neighbors.uvdar.decisive_reset;
+  } else if (!sets.empty()) {
+    throw world::InputError("--set needs --scenario (the settings are a scenario's)");
+  }
+  StagedDir staged(out);
   opt.seed = seed;
   opt.episodes_per_speed = episodes;
   if (!quiet) std::fprintf(stderr, "uvdar-eval: %d episodes x 4 speeds x %d targets x %d frames, seed %llu ...\n",
@@ -474,6 +483,11 @@ int main(int argc, char** argv) {
   eval->add_option("--seed", eval_seed, "Seed (default 1)");
   eval->add_option("--episodes", eval_episodes, "Episodes per image speed (default 6: >= 11,000 target-frames)")
       ->check(CLI::Range(1, 1000));
+  std::string eval_scenario;
+  eval->add_option("--scenario", eval_scenario,
+                   "Take the onboard ranging and neighbor-filter settings (perception.neighbors.uvdar.yaw_grid, "
+                   "border_margin, outlier, unexplained_missing, misfit_to_bearing, decisive_reset) from this scenario");
+  eval->add_option("--set", sets, "Override a key of --scenario, e.g. --set perception.neighbors.uvdar.yaw_grid=144 (repeatable)");
   eval->add_flag("--quiet,-q", quiet, "Print nothing but errors");
   eval->footer("\nOne static observer with the default camera pair; episodes of 10 targets 2-15 m away, random\n"
                "relative yaw, moving so that their markers' image speed is 0.3, 1.5, 3 or 6 px/frame. Fields of\n"
@@ -527,7 +541,7 @@ int main(int argc, char** argv) {
     if (*eval) {
       const auto seeds = parse_seeds(eval_seed);
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + eval_seed + ": give one seed");
-      return cmd_uvdar_eval(out, seeds.front(), eval_episodes, quiet);
+      return cmd_uvdar_eval(out, seeds.front(), eval_episodes, eval_scenario, sets, quiet);
     }
     return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
   } catch (const Interrupted&) {

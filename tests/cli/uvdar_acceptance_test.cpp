@@ -111,4 +111,29 @@ TEST(UvdarAcceptance, EvalMeetsTheAccuracyGoals) {
   EXPECT_GE(j["target_frames"].get<long>(), quick() ? 2000 : 10000);
 }
 
+// The ranging options (off by default; docs/uvdar.md "Ranging options") on seed 3, where the
+// default ranging's crlb_ratio_distance is 2.09: with them it is 1.18.
+TEST(UvdarAcceptance, EvalWithTheRangingOptionsMeetsTheBoundOnSeedThree) {
+  if (quick()) GTEST_SKIP() << "UVSWARM_QUICK: the full benchmark only";
+  const fs::path out = fs::path(::testing::TempDir()) / "uvdar-acceptance-eval-options";
+  const std::string u = " --set perception.neighbors.uvdar.";
+  const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --seed 3 --out " + out.string() + " --scenario " +
+                          kSourceDir + "/scenarios/open_4.yaml" + u + "yaw_grid=144" + u + "border_margin=8" + u + "outlier=1" +
+                          u + "unexplained_missing=0.05" + u + "misfit_to_bearing=true" + u + "decisive_reset=true";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream f(out / "uvdar_eval.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  fs::remove_all(out);
+  EXPECT_LE(j["crlb_ratio_distance"].get<double>(), 1.5);
+  EXPECT_LE(j["ranging_2_10"]["rmse_distance_m"].get<double>(), 0.6);
+}
+
+TEST(UvdarAcceptance, EvalSetWithoutAScenarioIsAnError) {
+  const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --set perception.neighbors.uvdar.yaw_grid=144 --out " +
+                          (fs::path(::testing::TempDir()) / "uvdar-eval-bad").string() + " 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << cmd;
+}
+
 }  // namespace

@@ -274,7 +274,30 @@ TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
   EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar != nullptr);
 }
 
+TEST(Scenario, UvdarRangingOptionsReachTheOnboardPipeline) {
+  const Scenario d = load_scenario(kOpen4, {"perception.neighbors.model=uvdar"});
+  ASSERT_TRUE(d.swarm.agent.uvdar != nullptr);
+  const uvdar::RangingParams def;
+  EXPECT_EQ(d.swarm.agent.uvdar->ranging.yaw_hypotheses, def.yaw_hypotheses);
+  EXPECT_FALSE(d.swarm.agent.uvdar_filter.decisive_reset);
+  const Scenario s = load_scenario(kOpen4, {"perception.neighbors.model=uvdar", "perception.neighbors.uvdar.yaw_grid=144",
+                                            "perception.neighbors.uvdar.border_margin=8", "perception.neighbors.uvdar.outlier=1",
+                                            "perception.neighbors.uvdar.unexplained_missing=0.05",
+                                            "perception.neighbors.uvdar.misfit_to_bearing=true",
+                                            "perception.neighbors.uvdar.decisive_reset=true"});
+  const uvdar::RangingParams& r = s.swarm.agent.uvdar->ranging;
+  EXPECT_EQ(r.yaw_hypotheses, 144);
+  EXPECT_EQ(r.border_margin_px, 8.0);
+  EXPECT_EQ(r.outlier_px, 1.0);
+  EXPECT_EQ(r.unexplained_missing_weight, 0.05);
+  EXPECT_TRUE(r.misfit_to_bearing);
+  EXPECT_TRUE(s.swarm.agent.uvdar_filter.decisive_reset);
+}
+
 TEST(ScenarioErrors, UvdarSettingsAreChecked) {
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.yaw_grid=0"}); }), "yaw_grid"));
+  EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.unexplained_missing=2"}); }),
+                       "unexplained_missing"));
   EXPECT_TRUE(contains(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.model=uvdar",
                                                               "perception.neighbors.uvdar.frame_drop=1"}); }),
                        "frame_drop must be < 1"));

@@ -222,5 +222,14 @@ TEST(LedLayoutFile, ByNameGivesBuiltInsOrAFile) {
             "octorotor:1:1: no such LED layout: not a built-in one (quadrotor, hexarotor550) and no such file");
 }
 
+TEST(LedLayout, YawSymmetryOrderOfTheBuiltInsAndOfABrokenOne) {
+  EXPECT_EQ(quadrotor_layout().yaw_symmetry_order(), 4);
+  EXPECT_EQ(hexarotor550_layout().yaw_symmetry_order(), 6);
+  LedLayout odd = quadrotor_layout();
+  const Vec3 a = odd.leds[0].axis_B;  // One LED turned by 0.2 rad.
+  odd.leds[0].axis_B = Vec3(std::cos(0.2) * a.x() - std::sin(0.2) * a.y(), std::sin(0.2) * a.x() + std::cos(0.2) * a.y(), a.z());
+  EXPECT_EQ(odd.yaw_symmetry_order(), 1);
+}
+
 }  // namespace
 }  // namespace uvswarm::uvdar

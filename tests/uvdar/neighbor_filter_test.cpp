@@ -55,6 +55,28 @@ TEST(NeighborFilter, AFixFarOutsideTheGateIsRejectedThenRestartsTheTrack) {
   EXPECT_EQ(f.tracks()[0].hits, 1);
 }
 
+TEST(NeighborFilter, ARejectedDecisiveFixRestartsTheTrackAtOnceWhenEnabled) {
+  for (bool enabled : {false, true}) {
+    FilterParams params;
+    params.decisive_reset = enabled;
+    NeighborFilter f(params);
+    for (int k = 0; k < 5; ++k) f.update(2, Vec3(5, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+    f.update(2, Vec3(8, 0, 0), Mat3::Identity() * 0.01, 0.5, /*decisive=*/true);
+    ASSERT_EQ(f.tracks().size(), 1u);
+    if (enabled) {
+      EXPECT_NEAR(f.tracks()[0].p_W.x(), 8.0, 1e-9);
+      EXPECT_TRUE(f.is_confirmed(f.tracks()[0])) << "the neighbor stays a neighbor";
+    } else {
+      EXPECT_NEAR(f.tracks()[0].p_W.x(), 5.0, 0.1) << "rejected like any other fix";
+    }
+    // A fix that is not decisive is only rejected, either way.
+    NeighborFilter g(params);
+    for (int k = 0; k < 5; ++k) g.update(2, Vec3(5, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+    g.update(2, Vec3(8, 0, 0), Mat3::Identity() * 0.01, 0.5, /*decisive=*/false);
+    EXPECT_NEAR(g.tracks()[0].p_W.x(), 5.0, 0.1);
+  }
+}
+
 TEST(NeighborFilter, NonFiniteFixesAreIgnored) {
   NeighborFilter f;
   f.update(3, Vec3(std::nan(""), 0, 0), Mat3::Identity(), 0.0);

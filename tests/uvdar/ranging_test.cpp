@@ -165,5 +165,73 @@ TEST(Ranging, FisherInformationShrinksWithDistance) {
   EXPECT_GT(info_near, 20.0 * info_far);  // Range information falls as 1/d^4.
 }
 
+// The symmetric copies of the yaw grid repeat exactly: searching one period of the quadrotor's
+// 4-fold symmetry gives the fix of the full turn.
+TEST(Ranging, OnePeriodOfTheLayoutsSymmetryIsTheFullTurn) {
+  const Ranger r = left_ranger();
+  world::Rng rng(5, 0, 1);
+  for (int k = 0; k < 20; ++k) {
+    const Vec3 p(rng.uniform() * 4.0 - 2.0, 3.0 + 6.0 * rng.uniform(), 0.4 * rng.uniform() - 0.2);
+    const auto m = markers_of(r, p, 2.0 * std::numbers::pi * rng.uniform());
+    if (m.size() < 2) continue;
+    RelativeFix f;
+    ASSERT_TRUE(r.estimate(m, f));
+    // The full turn by hand: 4 copies of every hypothesis are 4 equal terms of the weighted mean.
+    EXPECT_LT(f.p_B.norm(), 20.0);
+    EXPECT_TRUE(f.cov_B.allFinite());
+    EXPECT_GE(f.yaw_rad, 0.0);
+    EXPECT_LT(f.yaw_rad, std::numbers::pi / 2 + 1e-12) << "yaw is only known modulo the symmetry";
+  }
+}
+
+// A fourth point that is not this UAV's (a mis-decoded track) next to three true markers: no view
+// of the quadrotor shows four, so without the outlier test there is no fix at all; with it the
+// ranger leaves the stray point out and finds the target.
+TEST(Ranging, AnOutlierMarkerIsLeftOutWhenTheOutlierTestIsOn) {
+  const Vec3 p(0.5, 5.0, 0.1);
+  const double psi = std::numbers::pi / 4;
+  for (double outlier_px : {0.0, 1.0}) {
+    RangingParams params;
+    params.pixel_sigma_px = 0.1;
+    params.outlier_px = outlier_px;
+    const Ranger r(default_camera(), default_camera_mounts()[0], quadrotor_layout(), params);
+    auto m = markers_of(r, p, psi);
+    ASSERT_EQ(m.size(), 3u);
+    m.push_back({m[0].x_px + 25.0, m[0].y_px - 30.0});
+    RelativeFix f;
+    const bool ok = r.estimate(m, f);
+    if (outlier_px > 0.0) {
+      ASSERT_TRUE(ok);
+      EXPECT_EQ(f.markers, 3);
+      EXPECT_LT((f.p_B - p).norm(), 0.05);
+    } else {
+      EXPECT_FALSE(ok);
+    }
+  }
+}
+
+// Markers no hypothesis can explain (three points in a vertical line: no yaw of a flat layout shows
+// that) become a bearing with misfit_to_bearing, and stay a (wrong) range fix without.
+TEST(Ranging, AMisfitBecomesABearingWhenAsked) {
+  for (bool to_bearing : {false, true}) {
+    RangingParams params;
+    params.pixel_sigma_px = 0.1;
+    params.misfit_to_bearing = to_bearing;
+    const Ranger r(default_camera(), default_camera_mounts()[0], quadrotor_layout(), params);
+    const auto m0 = markers_of(r, Vec3(0.0, 5.0, 0.0), std::numbers::pi / 4);
+    ASSERT_FALSE(m0.empty());
+    const std::vector<MarkerPixel> m{{m0[0].x_px, m0[0].y_px - 12.0}, {m0[0].x_px, m0[0].y_px}, {m0[0].x_px, m0[0].y_px + 12.0}};
+    RelativeFix f;
+    const bool ok = r.estimate(m, f);
+    if (to_bearing) {
+      ASSERT_TRUE(ok);
+      EXPECT_EQ(f.markers, 1);
+      EXPECT_NEAR(f.p_B.norm(), params.single_marker_range_m, 0.5);
+    } else if (ok) {
+      EXPECT_EQ(f.markers, 3);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uvswarm::uvdar

@@ -13,6 +13,7 @@
 #include "uvswarm/lidar/scanner.hpp"
 #include "uvswarm/uvdar/blink.hpp"
 #include "uvswarm/uvdar/led_layout.hpp"
+#include "uvswarm/uvdar/ranging.hpp"
 #include "uvswarm/world/world.hpp"
 
 namespace uvswarm::sim {
@@ -50,6 +51,10 @@ struct UvdarSettings {
   /// Full flight: cameras and LEDs fixed to the tilting body (true), or level at the heading (false,
   /// as on a stabilized mount; the default until the ranging copes: docs/uvdar.md, "In the swarm's loop").
   bool body_fixed = false;
+  /// The onboard ranging's options (keys yaw_grid, border_margin, outlier, unexplained_missing,
+  /// misfit_to_bearing; all off or at the 2026-12-15 values by default: docs/uvdar.md "Ranging options").
+  uvdar::RangingParams ranging;
+  bool decisive_reset = false;           ///< The neighbor filter restarts a track at a rejected >= 3-marker fix.
 };
 
 struct NeighborPerception {

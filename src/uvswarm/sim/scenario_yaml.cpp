@@ -207,6 +207,13 @@ void read_uvdar(MapReader& u, Scenario& s) {
   c.sun_radius_px = u.number("sun_radius", c.sun_radius_px, 0.0, 200.0, kExclusive);
   c.reflections = u.integer("reflections", c.reflections, 0, 50);
   c.body_fixed = u.boolean("body_fixed", c.body_fixed);
+  uvdar::RangingParams& rg = c.ranging;
+  rg.yaw_hypotheses = u.integer("yaw_grid", rg.yaw_hypotheses, 1, 360);
+  rg.border_margin_px = u.number("border_margin", rg.border_margin_px, 0.0, 100.0);
+  rg.outlier_px = u.number("outlier", rg.outlier_px, 0.0, 100.0);
+  rg.unexplained_missing_weight = u.number("unexplained_missing", rg.unexplained_missing_weight, 0.0, 1.0);
+  rg.misfit_to_bearing = u.boolean("misfit_to_bearing", rg.misfit_to_bearing);
+  c.decisive_reset = u.boolean("decisive_reset", c.decisive_reset);
   u.finish();
 }
 
@@ -412,6 +419,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     pc.codebook = u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
     pc.layout = u.led_layout;
     pc.mounts = uvdar::camera_rig(u.cameras);
+    pc.ranging = u.ranging;
+    s.swarm.agent.uvdar_filter.decisive_reset = u.decisive_reset;
     if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
     if (s.swarm.count > pc.codebook.size())
       r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +

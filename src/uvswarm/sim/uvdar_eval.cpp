@@ -110,7 +110,8 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
   Stats by_markers[4];  // fixes from 1, 2, 3, >= 4 markers
   std::vector<CrlbSample> crlb;
   std::vector<double> crlb_d_err;
-  double centroid_sq = 0.0;
+  double centroid_sq = 0.0, track_sq = 0.0;
+  long track_n = 0;
   long centroid_n = 0, scored_camera_frames = 0, single_marker_fixes = 0, ghost_fixes = 0, target_frames = 0, camera_frames = 0;
   double plain_read_us = 0.0, filter_us = 0.0, visible_targets_sum = 0.0;
   uvdar::PipelineTimings timing_sum;
@@ -132,9 +133,10 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
       uvdar::PipelineConfig pc;
       pc.codebook = uv.codebook();
       pc.layout = uv.layout();
+      pc.ranging = opt.ranging;
       uvdar::Pipeline pipe(pc);
       pipe.enable_timing(true);
-      uvdar::NeighborFilter filter;
+      uvdar::NeighborFilter filter(opt.filter);
       world::Rng rng(opt.seed, key, 0xe7a1);
       const double fps = sc.neighbors.uvdar.fps;
 
@@ -254,6 +256,8 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
               if (e < best && src[b].first != 0) { best = e; j = src[b].first; }
             }
             if (j < 0) continue;
+            track_sq += best * best;
+            track_n += 2;
             const int bi = bin_of(p[static_cast<std::size_t>(j)].norm());
             for (Stats* s : {&bins[0], &bins[bi], &by_speed[si]}) {
               ++s->near_tracks;
@@ -281,7 +285,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
         if ((f - opt.warmup_frames) % opt.fix_every != 0) continue;
         const auto& fixes = pipe.measure();
         const auto tf0 = Clock::now();
-        for (const auto& fx : fixes) filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s);
+        for (const auto& fx : fixes) filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3);
         filter.prune(t);
         filter_us += std::chrono::duration<double, std::micro>(Clock::now() - tf0).count();
         for (const auto& fx : fixes) {
@@ -404,6 +408,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
   out["tracked"] = {{"overall", tracked[0].json()},
                     {"bins", {{"2-5", tracked[1].json()}, {"5-10", tracked[2].json()}, {"10-15", tracked[3].json()}}}};
   out["pixel_sigma_px"] = Stats::number(sigma_px);
+  out["track_pixel_sigma_px"] = Stats::number(track_n > 0 ? std::sqrt(track_sq / static_cast<double>(track_n)) : std::nan(""));
   out["target_frames"] = target_frames;
   out["camera_frames"] = camera_frames;
   out["targets_per_camera_frame"] = visible_targets_sum / static_cast<double>(std::max(1L, scored_camera_frames));

@@ -26,6 +26,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "uvswarm/uvdar/neighbor_filter.hpp"
+#include "uvswarm/uvdar/ranging.hpp"
+
 namespace uvswarm::sim {
 
 struct UvdarEvalOptions {
@@ -35,6 +38,8 @@ struct UvdarEvalOptions {
   int frames = 72;             ///< Frames per episode.
   int warmup_frames = 24;      ///< Frames before scoring starts (decoder window).
   int fix_every = 3;           ///< Ranging every this many frames (60 fps / 3 = 20 Hz).
+  uvdar::RangingParams ranging;  ///< The onboard ranging (uvdar-eval --scenario: a scenario's).
+  uvdar::FilterParams filter;    ///< The onboard neighbor filter (likewise).
 };
 
 /// Runs the benchmark; returns the uvdar_eval.json document (fields in the UVDAR issue, plus

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <numbers>
 
 #include "uvswarm/world/yaml_reader.hpp"
 
@@ -44,6 +45,30 @@ double LedLayout::relative_intensity(double cos_off_axis) const {
   if (falloff_exponent == 1.0) return c;
   if (falloff_exponent == 0.0) return 1.0;
   return std::pow(c, falloff_exponent);
+}
+
+int LedLayout::yaw_symmetry_order() const {
+  constexpr double kPositionTol_m = 1e-3, kAxisTol = 1e-6;
+  for (int k = 12; k >= 2; --k) {
+    const double a = 2.0 * std::numbers::pi / k, c = std::cos(a), s = std::sin(a);
+    const auto rot = [&](const Vec3& v) { return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()); };
+    bool maps = true;
+    for (const Led& led : leds) {
+      const Vec3 p = rot(led.p_B), axis = rot(led.axis_B);
+      bool found = false;
+      for (const Led& other : leds)
+        if ((other.p_B - p).norm() < kPositionTol_m && (other.axis_B - axis).norm() < kAxisTol) {
+          found = true;
+          break;
+        }
+      if (!found) {
+        maps = false;
+        break;
+      }
+    }
+    if (maps) return k;
+  }
+  return 1;
 }
 
 std::vector<Vec3> LedLayout::marker_points_B() const {

@@ -41,6 +41,11 @@ struct LedLayout {
   /// Distinct LED positions (LEDs closer than 1 cm are one marker), in order of first appearance.
   std::vector<Vec3> marker_points_B() const;
 
+  /// The largest k (1..12) such that turning the layout by 2 pi / k about z maps every LED (position
+  /// and axis) onto one of its LEDs: 4 for the quadrotor, 6 for the hexarotor. The relative yaw is
+  /// then only observable modulo 2 pi / k.
+  int yaw_symmetry_order() const;
+
   /// For each of marker_points_B(), the indices of the LEDs at that point.
   std::vector<std::vector<int>> leds_at_markers() const;
 };

@@ -29,7 +29,7 @@ NeighborFilter::NeighborFilter(FilterParams params) : params_(params) {
                 "filter params");
 }
 
-void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s) {
+void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive) {
   if (!z_W.allFinite() || !R_W.allFinite()) return;
   auto it = std::find_if(tracks_.begin(), tracks_.end(), [&](const NeighborTrack& t) { return t.id == id; });
   if (it == tracks_.end()) {
@@ -58,7 +58,13 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s
   const Eigen::LDLT<Mat3> S_ldlt(S);
   const double d2 = r.dot(S_ldlt.solve(r));
   if (!(d2 <= params_.gate_chi2)) {
-    if (++t.rejections >= params_.reset_after_rejections) start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+    if (decisive && params_.decisive_reset) {
+      const int hits = std::max(t.hits, params_.confirm_hits);
+      start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+      t.hits = hits;
+    } else if (++t.rejections >= params_.reset_after_rejections) {
+      start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+    }
     return;
   }
   const Mat36 PHt = P.topRows<3>();  // (P H^T)^T with H = [I 0]

@@ -29,6 +29,7 @@ struct FilterParams {
   double gate_chi2 = 30.0;            ///< Mahalanobis gate (3 dof) for a fix.
   int reset_after_rejections = 3;     ///< Consecutive rejected fixes that restart the track.
   double max_speed_mps = 10.0;        ///< Velocity estimates are clamped to this, m/s.
+  bool decisive_reset = false;        ///< A rejected decisive fix (>= 3 markers) restarts the track at once, still confirmed.
 };
 
 struct NeighborTrack {
@@ -46,8 +47,10 @@ class NeighborFilter {
   explicit NeighborFilter(FilterParams params = {});
 
   /// Folds in one fix of neighbor `id` taken at t_s: position z_W with covariance R_W (in W).
-  /// Fixes of one ID must come in non-decreasing time.
-  void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s);
+  /// Fixes of one ID must come in non-decreasing time. A `decisive` fix (one the ranging pins down
+  /// without ambiguity: >= 3 markers) that the gate rejects restarts the track at once, still
+  /// confirmed, when params.decisive_reset: the track was wrong, not the neighbor.
+  void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive = false);
 
   /// Drops tracks whose last fix is older than now - timeout.
   void prune(double now_s);

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -38,13 +39,6 @@ Vec3 across(const Vec3& u) {
   return h.normalized();
 }
 
-struct Observation {
-  Vec3 ray;         // Unit ray in B.
-  Mat23 basis;      // Tangent basis of the ray.
-  double inv_sigma;  // 1 / angular std, 1/rad.
-  double order;     // Position across the line of sight.
-};
-
 constexpr int kMaxMarkers = 16;
 
 }  // namespace
@@ -53,6 +47,9 @@ Ranger::Ranger(OcamModel model, CameraMount mount, LedLayout layout, RangingPara
     : model_(std::move(model)), mount_(std::move(mount)), layout_(std::move(layout)), params_(params) {
   UVSWARM_CHECK(params_.pixel_sigma_px > 0.0 && params_.yaw_hypotheses >= 1 && params_.iterations >= 1, "ranging params");
   points_B_ = layout_.marker_points_B();
+  yaw_symmetry_ = layout_.yaw_symmetry_order();
+  for (auto* v : {&visible_, &subset_}) v->reserve(points_B_.size());
+  faced_.reserve(points_B_.size());
   leds_at_ = layout_.leds_at_markers();
 }
 
@@ -111,6 +108,190 @@ Eigen::Matrix4d Ranger::fisher_information(const Vec3& p_B, double psi_rad, cons
   return info;
 }
 
+namespace {
+
+// Upper 0.999 quantile of chi^2 with k degrees of freedom (Wilson-Hilferty).
+double chi2_gate(int k) {
+  const double z = 3.0902;  // Standard normal 0.999 quantile.
+  const double a = 2.0 / (9.0 * k);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return k * c * c * c;
+}
+
+}  // namespace
+
+struct Ranger::Observation {
+  Vec3 ray;          // Unit ray in L.
+  Mat23 basis;       // Tangent basis of the ray.
+  double inv_sigma;  // 1 / angular std, 1/rad.
+};
+
+void Ranger::Mixture::add(const Vec3& p, const Mat3& P, double chi2, double prior, double psi) {
+  if (empty) {
+    empty = false;
+    chi2_min = chi2;
+    ref = p;
+  } else if (chi2 < chi2_min) {
+    const double scale = std::exp(-0.5 * (chi2_min - chi2));
+    wsum *= scale;
+    wbest *= scale;
+    m1 *= scale;
+    m2 *= scale;
+    chi2_min = chi2;
+  }
+  const double w = prior * std::exp(-0.5 * (chi2 - chi2_min));
+  const Vec3 d = p - ref;
+  wsum += w;
+  m1 += w * d;
+  m2 += w * (P + d * d.transpose());
+  if (w > wbest) {
+    wbest = w;
+    psi_best = psi;
+  }
+}
+
+void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec3& t_lens, const Mat3& R_HB,
+                    Mixture& mix) const {
+  // The observations used, sorted left to right across their mean line of sight.
+  Vec3 mean = Vec3::Zero();
+  for (int k = 0; k < n; ++k) mean += obs_all[use[k]].ray;
+  const Vec3 u = mean.normalized();
+  const Vec3 h = across(u);
+  std::array<int, kMaxMarkers> order;
+  for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = use[k];
+  std::sort(order.begin(), order.begin() + n,
+            [&](int a, int b) { return obs_all[a].ray.dot(h) < obs_all[b].ray.dot(h); });
+  double alpha_obs = 0.0;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      alpha_obs = std::max(alpha_obs, std::acos(std::clamp(obs_all[use[a]].ray.dot(obs_all[use[b]].ray), -1.0, 1.0)));
+  if (alpha_obs <= 0.0) return;
+
+  const Mat3 R_CL = mount_.R_BC.transpose() * R_HB.transpose();
+  const auto arm = [&](double psi, int j) { return rot_z(psi, points_B_[static_cast<std::size_t>(j)]); };
+  // Signed distance of a point's projection inside the image border (negative outside), px.
+  const auto inside_px = [&](const Vec3& q_L) {
+    const Pixel px = project_C(model_, R_CL * q_L);
+    return std::min({px.col_px, px.row_px, model_.width_px - 1.0 - px.col_px, model_.height_px - 1.0 - px.row_px});
+  };
+  // The largest angle between the points of `set` seen from the lens with the target at p.
+  const auto spread = [&](const Vec3& p, double psi, const std::vector<int>& set) {
+    double alpha = 0.0;
+    for (std::size_t a = 0; a < set.size(); ++a)
+      for (std::size_t b = a + 1; b < set.size(); ++b) {
+        const Vec3 qa = (p + arm(psi, set[a]) - t_lens).normalized();
+        const Vec3 qb = (p + arm(psi, set[b]) - t_lens).normalized();
+        alpha = std::max(alpha, std::acos(std::clamp(qa.dot(qb), -1.0, 1.0)));
+      }
+    return alpha;
+  };
+  std::vector<int>& visible = visible_;
+  std::vector<int>& set = subset_;
+  constexpr double kProbeRange_m = 10.0;
+  // The yaw grid covers one period of the layout's symmetry (the other periods repeat it exactly).
+  const double period = 2.0 * std::numbers::pi / yaw_symmetry_;
+  const int nh = std::max(1, params_.yaw_hypotheses / yaw_symmetry_);
+  for (int hi = 0; hi < nh; ++hi) {
+    const double psi = period * hi / nh;
+    // (a) The points visible (LED cones) from a probe 10 m along the mean ray, and how much their
+    // best LED faces the camera (relative intensity).
+    const Vec3 probe = t_lens + u * kProbeRange_m;
+    visible_points(probe, psi, t_lens, visible);
+    const int m = static_cast<int>(visible.size());
+    if (m < n || m < 2 || m > 8) continue;
+    std::vector<std::pair<double, int>>& faced = faced_;
+    faced.clear();
+    for (int j : visible) {
+      const Vec3 to_cam = (t_lens - probe - arm(psi, j)).normalized();
+      double best = 0.0;
+      for (int l : leds_at_[static_cast<std::size_t>(j)])
+        best = std::max(best, layout_.relative_intensity(rot_z(psi, layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(to_cam)));
+      faced.push_back({best, j});
+    }
+    // (b) Candidate sets: every n of the m visible points whose missing ones are explained, each
+    // either outside the image (or within border_margin_px of its border) at the distance the set's
+    // spread implies, or facing the camera less than every point of the set (too faint: weighed
+    // count_mismatch_weight); the set's own points must not lie beyond that margin outside.
+    for (unsigned mask = 0; mask < (1u << m); ++mask) {
+      if (std::popcount(mask) != n) continue;
+      set.clear();
+      double faced_min = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < m; ++k)
+        if (mask & (1u << k)) {
+          set.push_back(faced[static_cast<std::size_t>(k)].second);
+          faced_min = std::min(faced_min, faced[static_cast<std::size_t>(k)].first);
+        }
+      const double alpha_pred = spread(probe, psi, set);
+      if (!(alpha_pred > 0.0)) continue;
+      Vec3 q0 = t_lens + u * (kProbeRange_m * alpha_pred / alpha_obs);
+      bool plausible = true;
+      bool faint = false;
+      double prior = 1.0;
+      const bool bounds = params_.border_margin_px > 0.0;
+      for (int k = 0; k < m && plausible; ++k) {
+        const double in = bounds ? inside_px(q0 + arm(psi, faced[static_cast<std::size_t>(k)].second) - t_lens)
+                                 : std::numeric_limits<double>::infinity();
+        if (mask & (1u << k)) {
+          plausible = in > -params_.border_margin_px;
+        } else if (in >= params_.border_margin_px) {
+          if (faced[static_cast<std::size_t>(k)].first <= faced_min) faint = true;
+          else if (params_.unexplained_missing_weight > 0.0) prior *= params_.unexplained_missing_weight;
+          else plausible = false;
+        }
+      }
+      if (faint) prior *= params_.count_mismatch_weight;
+      if (!plausible) continue;
+      // Match in left-to-right order.
+      std::sort(set.begin(), set.end(), [&](int a, int b) {
+        return (q0 + arm(psi, a) - t_lens).normalized().dot(h) < (q0 + arm(psi, b) - t_lens).normalized().dot(h);
+      });
+      // (c) Gauss-Newton on the position.
+      Mat3 H = Mat3::Identity();
+      double chi2 = 0.0;
+      bool ok = true;
+      for (int it = 0; it <= params_.iterations && ok; ++it) {
+        H.setZero();
+        Vec3 g = Vec3::Zero();
+        chi2 = 0.0;
+        for (int k = 0; k < n; ++k) {
+          const Observation& o = obs_all[order[static_cast<std::size_t>(k)]];
+          const Vec3 q = q0 + arm(psi, set[static_cast<std::size_t>(k)]) - t_lens;
+          const double rho = q.norm();
+          if (!(rho > 1e-6)) { ok = false; break; }
+          const Vec3 d = q / rho;
+          const Eigen::Vector2d e = o.basis * d * o.inv_sigma;
+          const Mat23 J = o.basis * ((Mat3::Identity() - d * d.transpose()) / rho) * o.inv_sigma;
+          H += J.transpose() * J;
+          g += J.transpose() * e;
+          chi2 += e.squaredNorm();
+        }
+        if (!ok || it == params_.iterations) break;
+        const Vec3 step = H.ldlt().solve(-g);
+        if (!step.allFinite()) { ok = false; break; }
+        q0 += step;
+      }
+      if (!ok) continue;
+      const double range = (q0 - t_lens).norm();
+      if (!(range >= params_.min_range_m && range <= params_.max_range_m)) continue;
+      const Mat3 cov = H.inverse();
+      if (!cov.allFinite()) continue;
+      mix.add(q0, cov, chi2, prior, psi);
+    }
+  }
+}
+
+void Ranger::bearing_fix(const Vec3& t_lens, const Vec3& ray, double sigma_rad, const Mat3& R_HB, RelativeFix& out) const {
+  const double r = params_.single_marker_range_m;
+  out.p_B = R_HB.transpose() * (t_lens + ray * r);
+  const double sigma_across = r * sigma_rad + 0.3;  // Angular noise plus the marker's offset from the centre.
+  const double s_along = params_.single_marker_range_sigma_m;
+  const Vec3 ray_B = R_HB.transpose() * ray;
+  out.cov_B = s_along * s_along * ray_B * ray_B.transpose() +
+              sigma_across * sigma_across * (Mat3::Identity() - ray_B * ray_B.transpose());
+  out.markers = 1;
+  out.yaw_rad = 0.0;
+}
+
 bool Ranger::estimate(const std::vector<MarkerPixel>& markers, const Mat3& R_HB, RelativeFix& out) const {
   // Everything below is in the level frame L = H shifted to the observer's origin: rays and the lens
   // rotated by R_HB; the fix goes back to B at the end.
@@ -118,147 +299,64 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, const Mat3& R_HB,
   const int n = std::min(static_cast<int>(markers.size()), kMaxMarkers);
   if (n == 0) return false;
   std::array<Observation, kMaxMarkers> obs;
-  Vec3 mean = Vec3::Zero();
   for (int k = 0; k < n; ++k) {
+    Observation& o = obs[static_cast<std::size_t>(k)];
     double sigma = 0.0;
-    ray_B(markers[static_cast<std::size_t>(k)], obs[static_cast<std::size_t>(k)].ray, sigma);
-    obs[static_cast<std::size_t>(k)].ray = R_HB * obs[static_cast<std::size_t>(k)].ray;
-    obs[static_cast<std::size_t>(k)].basis = tangent_basis(obs[static_cast<std::size_t>(k)].ray);
-    obs[static_cast<std::size_t>(k)].inv_sigma = 1.0 / sigma;
-    mean += obs[static_cast<std::size_t>(k)].ray;
+    ray_B(markers[static_cast<std::size_t>(k)], o.ray, sigma);
+    o.ray = R_HB * o.ray;
+    o.basis = tangent_basis(o.ray);
+    o.inv_sigma = 1.0 / sigma;
   }
-  const Vec3 u = mean.normalized();
 
   if (n == 1) {
-    const Observation& o = obs[0];
-    const double r = params_.single_marker_range_m;
-    out.p_B = R_HB.transpose() * (t_lens + o.ray * r);
-    const double sigma_across = r / o.inv_sigma + 0.3;  // Angular noise plus the marker's offset from the centre.
-    const double s_along = params_.single_marker_range_sigma_m;
-    const Vec3 ray_B = R_HB.transpose() * o.ray;
-    out.cov_B = s_along * s_along * ray_B * ray_B.transpose() +
-                sigma_across * sigma_across * (Mat3::Identity() - ray_B * ray_B.transpose());
-    out.markers = 1;
-    out.yaw_rad = 0.0;
+    bearing_fix(t_lens, obs[0].ray, 1.0 / obs[0].inv_sigma, R_HB, out);
     return true;
   }
 
-  const Vec3 h = across(u);
-  for (int k = 0; k < n; ++k) obs[static_cast<std::size_t>(k)].order = obs[static_cast<std::size_t>(k)].ray.dot(h);
-  std::array<int, kMaxMarkers> obs_order;
-  for (int k = 0; k < n; ++k) obs_order[static_cast<std::size_t>(k)] = k;
-  std::sort(obs_order.begin(), obs_order.begin() + n,
-            [&](int a, int b) { return obs[static_cast<std::size_t>(a)].order < obs[static_cast<std::size_t>(b)].order; });
-  double alpha_obs = 0.0;
-  for (int a = 0; a < n; ++a)
-    for (int b = a + 1; b < n; ++b)
-      alpha_obs = std::max(alpha_obs, std::acos(std::clamp(obs[static_cast<std::size_t>(a)].ray.dot(obs[static_cast<std::size_t>(b)].ray), -1.0, 1.0)));
-  if (alpha_obs <= 0.0) return false;
-
-  struct Hypothesis { Vec3 p; Mat3 cov; double chi2; double prior; double psi; };
-  std::array<Hypothesis, 72> hyps;
-  const int nh = std::min(params_.yaw_hypotheses, 72);
-  int valid = 0;
-  std::vector<int>& visible = visible_;
-  visible.reserve(points_B_.size());
-  constexpr double kProbeRange_m = 10.0;
-  for (int hi = 0; hi < nh; ++hi) {
-    const double psi = 2.0 * std::numbers::pi * hi / nh;
-    // (a) Visible points at a probe distance along the mean ray, and the distance the spread implies.
-    Vec3 p = t_lens + u * kProbeRange_m;
-    visible_points(p, psi, t_lens, visible);
-    double prior = 1.0;
-    if (static_cast<int>(visible.size()) < n || visible.size() < 2) continue;
-    if (static_cast<int>(visible.size()) > n) {
-      prior = params_.count_mismatch_weight;
-      // Keep the n points whose best LED faces the camera most.
-      std::vector<std::pair<double, int>>& faced = faced_;
-      faced.clear();
-      for (int j : visible) {
-        const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(j)]);
-        const Vec3 to_cam = (t_lens - q).normalized();
-        double best = 0.0;
-        for (int l : leds_at_[static_cast<std::size_t>(j)])
-          best = std::max(best, layout_.relative_intensity(rot_z(psi, layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(to_cam)));
-        faced.push_back({-best, j});
+  std::array<int, kMaxMarkers> use;
+  for (int k = 0; k < n; ++k) use[static_cast<std::size_t>(k)] = k;
+  Mixture mix;
+  search(obs.data(), use.data(), n, t_lens, R_HB, mix);
+  int used = n;
+  // A gross misfit with >= 3 markers (no hypothesis within outlier_px of noise): one of them is
+  // probably not this UAV's (a mis-decoded track, a reflection). Leave each out in turn; keep the
+  // best fit if it is no longer gross.
+  const double robust = params_.outlier_px > 0.0 ? std::pow(params_.pixel_sigma_px / params_.outlier_px, 2) : 0.0;
+  if (params_.outlier_px > 0.0 && n >= 3 && (mix.empty || mix.chi2_min * robust > chi2_gate(2 * n - 3))) {
+    double best = mix.empty ? std::numeric_limits<double>::infinity() : mix.chi2_min * robust / chi2_gate(2 * n - 3);
+    for (int drop = 0; drop < n; ++drop) {
+      std::array<int, kMaxMarkers> sub;
+      int m = 0;
+      for (int k = 0; k < n; ++k)
+        if (k != drop) sub[static_cast<std::size_t>(m++)] = k;
+      Mixture alt;
+      search(obs.data(), sub.data(), m, t_lens, R_HB, alt);
+      if (alt.empty) continue;
+      const double misfit = alt.chi2_min * robust / chi2_gate(2 * m - 3);
+      if (misfit <= 1.0 && misfit < best) {
+        best = misfit;
+        mix = alt;
+        used = m;
       }
-      std::sort(faced.begin(), faced.end());
-      visible.clear();
-      for (int k = 0; k < n; ++k) visible.push_back(faced[static_cast<std::size_t>(k)].second);
-    }
-    double alpha_pred = 0.0;
-    for (std::size_t a = 0; a < visible.size(); ++a)
-      for (std::size_t b = a + 1; b < visible.size(); ++b) {
-        const Vec3 qa = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[a])]) - t_lens).normalized();
-        const Vec3 qb = (p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[b])]) - t_lens).normalized();
-        alpha_pred = std::max(alpha_pred, std::acos(std::clamp(qa.dot(qb), -1.0, 1.0)));
-      }
-    if (alpha_pred <= 0.0) continue;
-    p = t_lens + u * (kProbeRange_m * alpha_pred / alpha_obs);
-    // Match in left-to-right order.
-    std::sort(visible.begin(), visible.end(), [&](int a, int b) {
-      return (p + rot_z(psi, points_B_[static_cast<std::size_t>(a)]) - t_lens).normalized().dot(h) <
-             (p + rot_z(psi, points_B_[static_cast<std::size_t>(b)]) - t_lens).normalized().dot(h);
-    });
-    // (b) Gauss-Newton on p.
-    Mat3 H = Mat3::Identity();
-    double chi2 = 0.0;
-    bool ok = true;
-    for (int it = 0; it <= params_.iterations && ok; ++it) {
-      H.setZero();
-      Vec3 g = Vec3::Zero();
-      chi2 = 0.0;
-      for (int k = 0; k < n; ++k) {
-        const Observation& o = obs[static_cast<std::size_t>(obs_order[static_cast<std::size_t>(k)])];
-        const Vec3 q = p + rot_z(psi, points_B_[static_cast<std::size_t>(visible[static_cast<std::size_t>(k)])]) - t_lens;
-        const double rho = q.norm();
-        if (!(rho > 1e-6)) { ok = false; break; }
-        const Vec3 d = q / rho;
-        const Eigen::Vector2d e = o.basis * d * o.inv_sigma;
-        const Mat23 J = o.basis * ((Mat3::Identity() - d * d.transpose()) / rho) * o.inv_sigma;
-        H += J.transpose() * J;
-        g += J.transpose() * e;
-        chi2 += e.squaredNorm();
-      }
-      if (!ok || it == params_.iterations) break;
-      const Vec3 step = H.ldlt().solve(-g);
-      if (!step.allFinite()) { ok = false; break; }
-      p += step;
-    }
-    if (!ok) continue;
-    const double range = (p - t_lens).norm();
-    if (!(range >= params_.min_range_m && range <= params_.max_range_m)) continue;
-    const Mat3 cov = H.inverse();
-    if (!cov.allFinite()) continue;
-    hyps[static_cast<std::size_t>(valid++)] = {p, cov, chi2, prior, psi};
-  }
-  if (valid == 0) return false;
-  double chi2_min = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < valid; ++i) chi2_min = std::min(chi2_min, hyps[static_cast<std::size_t>(i)].chi2);
-  double wsum = 0.0, wbest = -1.0;
-  Vec3 mean_p = Vec3::Zero();
-  std::array<double, 72> w;
-  for (int i = 0; i < valid; ++i) {
-    const auto& hy = hyps[static_cast<std::size_t>(i)];
-    w[static_cast<std::size_t>(i)] = hy.prior * std::exp(-0.5 * (hy.chi2 - chi2_min));
-    wsum += w[static_cast<std::size_t>(i)];
-    mean_p += w[static_cast<std::size_t>(i)] * hy.p;
-    if (w[static_cast<std::size_t>(i)] > wbest) {
-      wbest = w[static_cast<std::size_t>(i)];
-      out.yaw_rad = hy.psi;
     }
   }
-  if (!(wsum > 0.0)) return false;
-  mean_p /= wsum;
-  Mat3 cov = Mat3::Zero();
-  for (int i = 0; i < valid; ++i) {
-    const auto& hy = hyps[static_cast<std::size_t>(i)];
-    const Vec3 dp = hy.p - mean_p;
-    cov += w[static_cast<std::size_t>(i)] * (hy.cov + dp * dp.transpose());
+  // No hypothesis explains the markers (none at all, or chi^2 beyond its 0.999 gate): the range is not to be
+  // trusted; with misfit_to_bearing the fix becomes the bearing of their mean ray.
+  if (params_.misfit_to_bearing && (mix.empty || !(mix.wsum > 0.0) || mix.chi2_min > chi2_gate(2 * used - 3))) {
+    Vec3 ray = Vec3::Zero();
+    for (int k = 0; k < n; ++k) ray += obs[static_cast<std::size_t>(k)].ray;
+    bearing_fix(t_lens, ray.normalized(), 1.0 / obs[0].inv_sigma, R_HB, out);
+    return true;
   }
+  if (mix.empty || !(mix.wsum > 0.0)) return false;
+  const Vec3 d = mix.m1 / mix.wsum;
+  const Vec3 mean_p = mix.ref + d;
+  Mat3 cov = mix.m2 / mix.wsum - d * d.transpose();
+  cov = 0.5 * (cov + cov.transpose());
   out.p_B = R_HB.transpose() * mean_p;
-  out.cov_B = R_HB.transpose() * (cov / wsum) * R_HB;
-  out.markers = n;
+  out.cov_B = R_HB.transpose() * cov * R_HB;
+  out.markers = used;
+  out.yaw_rad = mix.psi_best;
   return true;
 }
 

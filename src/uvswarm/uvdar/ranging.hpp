@@ -22,6 +22,11 @@
 // "or equivalent" of an unscented transform, exact for the linearised model) plus the spread due
 // to the unknown yaw. uvdar-eval checks the covariance's consistency (NEES).
 //
+// The grid covers one period of the layout's yaw symmetry (the others repeat it exactly), and the
+// mixture is accumulated as running moments. Options, off by default (RangingParams; docs/uvdar.md
+// "Ranging options"): image bounds in the visible sets, sets missing an unexplained point, leaving
+// out an outlier marker, and a misfit turned into a bearing.
+//
 // One marker: a bearing. p_B lies on the ray at `single_marker_range_m`, with std
 // `single_marker_range_sigma_m` along the ray and the angular noise across it.
 #pragma once
@@ -37,13 +42,19 @@ namespace uvswarm::uvdar {
 
 struct RangingParams {
   double pixel_sigma_px = 0.10;           ///< Std of a marker centroid, px (uvdar-eval measures 0.096-0.106 px, seeds 1-3).
-  int yaw_hypotheses = 24;                ///< Grid over the relative yaw (0..2 pi), count (>= 1).
+  int yaw_hypotheses = 24;                ///< Yaw grid per full turn (15 deg apart; >= 1); one period of the layout's symmetry is searched.
   int iterations = 5;                     ///< Gauss-Newton iterations per hypothesis.
   double count_mismatch_weight = 1.0;    ///< Weight factor of a hypothesis that explains a different marker count.
   double single_marker_range_m = 8.0;     ///< Prior range of a lone marker, m.
   double single_marker_range_sigma_m = 5.0;  ///< Its std along the ray, m.
   double min_range_m = 0.5;               ///< Solutions nearer than this are rejected, m.
   double max_range_m = 40.0;              ///< Solutions further than this are rejected, m.
+  // The options below are off by default (the defaults are the ranging of 2026-12-15); each was
+  // measured, alone and together, in docs/uvdar.md "Ranging options".
+  double border_margin_px = 0.0;          ///< > 0: the image bounds enter the visible sets; a point this close to the border (either side) may be missing, px.
+  double unexplained_missing_weight = 0.0;  ///< > 0: prior of a set missing a visible, bright, in-image point (its track lost its ID); 0: no such set.
+  double outlier_px = 0.0;                ///< > 0: with >= 3 markers and no fit within this noise, each marker in turn is left out, px.
+  bool misfit_to_bearing = false;         ///< A fit beyond its chi^2 0.999 gate becomes a bearing (the markers' mean ray).
 };
 
 /// A marker in one camera's image.
@@ -101,9 +112,25 @@ class Ranger {
   RangingParams params_;
   std::vector<Vec3> points_B_;             // Marker points of the layout.
   std::vector<std::vector<int>> leds_at_;  // LEDs of each marker point.
-  // Scratch of estimate(), kept so that a warm ranger does not allocate (one ranger per camera and
+  int yaw_symmetry_ = 1;                   // LedLayout::yaw_symmetry_order().
+  struct Observation;  // A marker's ray (ranging.cpp).
+  // The weighted mixture of the hypotheses' Gaussians, accumulated without storing them.
+  struct Mixture {
+    double chi2_min = 0.0;  // Smallest chi^2 so far (weights are relative to it).
+    bool empty = true;
+    double wsum = 0.0, wbest = -1.0, psi_best = 0.0;
+    Vec3 ref = Vec3::Zero();       // The first hypothesis' position: moments are taken about it.
+    Vec3 m1 = Vec3::Zero();        // sum w (p - ref)
+    Mat3 m2 = Mat3::Zero();        // sum w (P + (p - ref)(p - ref)^T)
+    void add(const Vec3& p, const Mat3& P, double chi2, double prior, double psi);
+  };
+  // A bearing along `ray` (in L) from the lens, with the single-marker range prior.
+  void bearing_fix(const Vec3& t_lens, const Vec3& ray, double sigma_rad, const Mat3& R_HB, RelativeFix& out) const;
+  // Adds the hypotheses (yaw grid x candidate point sets) for the observations obs[use[0..n)].
+  void search(const Observation* obs, const int* use, int n, const Vec3& t_lens, const Mat3& R_HB, Mixture& mix) const;
+  // Scratch of search(), kept so that a warm ranger does not allocate (one ranger per camera and
   // agent: not shared between threads).
-  mutable std::vector<int> visible_;
+  mutable std::vector<int> visible_, subset_;
   mutable std::vector<std::pair<double, int>> faced_;
 };
 
