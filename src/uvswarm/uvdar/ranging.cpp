@@ -197,8 +197,7 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
     // best LED faces the camera (relative intensity).
     const Vec3 probe = t_lens + u * kProbeRange_m;
     visible_points(probe, psi, t_lens, visible);
-    const int m = static_cast<int>(visible.size());
-    if (m < n || m < 2 || m > 8) continue;
+    if (static_cast<int>(visible.size()) < n || visible.size() < 2) continue;
     std::vector<std::pair<double, int>>& faced = faced_;
     faced.clear();
     for (int j : visible) {
@@ -208,6 +207,14 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
         best = std::max(best, layout_.relative_intensity(rot_z(psi, layout_.leds[static_cast<std::size_t>(l)].axis_B).dot(to_cam)));
       faced.push_back({best, j});
     }
+    // A layout showing more than kMaxSetPoints at once: only the best-facing of them are candidates.
+    constexpr std::size_t kMaxSetPoints = 8;
+    if (faced.size() > kMaxSetPoints && static_cast<int>(kMaxSetPoints) >= n) {
+      std::stable_sort(faced.begin(), faced.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      faced.resize(kMaxSetPoints);
+    }
+    const int m = static_cast<int>(faced.size());
+    if (m > static_cast<int>(kMaxSetPoints)) continue;  // More markers seen than sets can hold.
     // (b) Candidate sets: every n of the m visible points whose missing ones are explained, each
     // either outside the image (or within border_margin_px of its border) at the distance the set's
     // spread implies, or facing the camera less than every point of the set (too faint: weighed
