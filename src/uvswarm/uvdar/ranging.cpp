@@ -188,6 +188,7 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
   std::vector<int>& visible = visible_;
   std::vector<int>& set = subset_;
   constexpr double kProbeRange_m = 10.0;
+  const bool bounds = params_.border_margin_px > 0.0;
   // The yaw grid covers one period of the layout's symmetry (the other periods repeat it exactly).
   const double period = 2.0 * std::numbers::pi / yaw_symmetry_;
   const int nh = std::max(1, params_.yaw_hypotheses / yaw_symmetry_);
@@ -234,7 +235,6 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
       bool plausible = true;
       bool faint = false;
       double prior = 1.0;
-      const bool bounds = params_.border_margin_px > 0.0;
       for (int k = 0; k < m && plausible; ++k) {
         const double in = bounds ? inside_px(q0 + arm(psi, faced[static_cast<std::size_t>(k)].second) - t_lens)
                                  : std::numeric_limits<double>::infinity();
