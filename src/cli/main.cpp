@@ -486,7 +486,7 @@ int main(int argc, char** argv) {
   std::string eval_scenario;
   eval->add_option("--scenario", eval_scenario,
                    "Take the onboard ranging and neighbor-filter settings (perception.neighbors.uvdar.yaw_grid, "
-                   "border_margin, outlier, unexplained_missing, misfit_to_bearing, decisive_reset) from this scenario");
+                   "border_margin, outlier, unexplained_missing, misfit_to_bearing, refine_yaw, decisive_reset) from this scenario");
   eval->add_option("--set", sets, "Override a key of --scenario, e.g. --set perception.neighbors.uvdar.yaw_grid=144 (repeatable)");
   eval->add_flag("--quiet,-q", quiet, "Print nothing but errors");
   eval->footer("\nOne static observer with the default camera pair; episodes of 10 targets 2-15 m away, random\n"

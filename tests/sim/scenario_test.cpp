@@ -280,17 +280,20 @@ TEST(Scenario, UvdarRangingOptionsReachTheOnboardPipeline) {
   const uvdar::RangingParams def;
   EXPECT_EQ(d.swarm.agent.uvdar->ranging.yaw_hypotheses, def.yaw_hypotheses);
   EXPECT_FALSE(d.swarm.agent.uvdar_filter.decisive_reset);
+  EXPECT_TRUE(d.swarm.agent.uvdar->ranging.refine_yaw);
   const Scenario s = load_scenario(kOpen4, {"perception.neighbors.model=uvdar", "perception.neighbors.uvdar.yaw_grid=144",
                                             "perception.neighbors.uvdar.border_margin=8", "perception.neighbors.uvdar.outlier=1",
                                             "perception.neighbors.uvdar.unexplained_missing=0.05",
                                             "perception.neighbors.uvdar.misfit_to_bearing=true",
-                                            "perception.neighbors.uvdar.decisive_reset=true"});
+                                            "perception.neighbors.uvdar.decisive_reset=true",
+                                            "perception.neighbors.uvdar.refine_yaw=false"});
   const uvdar::RangingParams& r = s.swarm.agent.uvdar->ranging;
   EXPECT_EQ(r.yaw_hypotheses, 144);
   EXPECT_EQ(r.border_margin_px, 8.0);
   EXPECT_EQ(r.outlier_px, 1.0);
   EXPECT_EQ(r.unexplained_missing_weight, 0.05);
   EXPECT_TRUE(r.misfit_to_bearing);
+  EXPECT_FALSE(r.refine_yaw);
   EXPECT_TRUE(s.swarm.agent.uvdar_filter.decisive_reset);
 }
 

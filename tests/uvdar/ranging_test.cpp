@@ -126,6 +126,37 @@ TEST(Ranging, CovarianceIsConsistentUnderPixelNoise) {
   EXPECT_LT(nees / n, 6.0);
 }
 
+TEST(Ranging, TheYawRefinedWithinItsCellRemovesTheGridsQuantisation) {
+  // A target halfway between two grid yaws (24 per turn: 15 deg apart; this one 7.5 deg off), seen
+  // without noise: with the yaw fixed at the grid's values the fit trades the yaw error off against
+  // the position; refined within its cell, the yaw is found and the position with it.
+  RangingParams fixed_yaw;
+  fixed_yaw.pixel_sigma_px = 0.1;
+  fixed_yaw.refine_yaw = false;
+  RangingParams refined = fixed_yaw;
+  refined.refine_yaw = true;
+  const Ranger coarse(default_camera(), default_camera_mounts()[0], quadrotor_layout(), fixed_yaw);
+  const Ranger fine(default_camera(), default_camera_mounts()[0], quadrotor_layout(), refined);
+  const double psi = std::numbers::pi / 4 + 7.5 * std::numbers::pi / 180.0;
+  double err_coarse = 0.0, err_fine = 0.0;
+  for (double d : {3.0, 6.0, 9.0}) {
+    const Vec3 p(0.0, d, 0.2);
+    const auto m = markers_of(coarse, p, psi);
+    ASSERT_EQ(m.size(), 3u) << d;
+    RelativeFix fc, ff;
+    ASSERT_TRUE(coarse.estimate(m, fc));
+    ASSERT_TRUE(fine.estimate(m, ff));
+    EXPECT_LT((ff.p_B - p).norm(), 0.005 * d) << d;
+    // The most likely yaw, modulo the layout's quarter turn.
+    const double quarter = std::numbers::pi / 2;
+    const double dyaw = std::remainder(ff.yaw_rad - psi, quarter);
+    EXPECT_LT(std::abs(dyaw), 0.5 * std::numbers::pi / 180.0) << d;
+    err_coarse += (fc.p_B - p).norm();
+    err_fine += (ff.p_B - p).norm();
+  }
+  EXPECT_LT(err_fine, 0.5 * err_coarse);
+}
+
 TEST(Ranging, OneMarkerIsABearingWithALongCovarianceAlongTheRay) {
   const Ranger r = left_ranger();
   const Vec3 p(1.0, 7.0, 0.5);

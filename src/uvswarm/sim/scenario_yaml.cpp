@@ -213,6 +213,7 @@ void read_uvdar(MapReader& u, Scenario& s) {
   rg.outlier_px = u.number("outlier", rg.outlier_px, 0.0, 100.0);
   rg.unexplained_missing_weight = u.number("unexplained_missing", rg.unexplained_missing_weight, 0.0, 1.0);
   rg.misfit_to_bearing = u.boolean("misfit_to_bearing", rg.misfit_to_bearing);
+  rg.refine_yaw = u.boolean("refine_yaw", rg.refine_yaw);
   c.decisive_reset = u.boolean("decisive_reset", c.decisive_reset);
   u.finish();
 }

@@ -15,6 +15,8 @@ namespace uvswarm::uvdar {
 namespace {
 
 using Mat23 = Eigen::Matrix<double, 2, 3>;
+using Mat4 = Eigen::Matrix4d;
+using Vec4 = Eigen::Vector4d;
 
 Vec3 rot_z(double psi, const Vec3& v) {
   const double c = std::cos(psi), s = std::sin(psi);
@@ -48,6 +50,10 @@ Ranger::Ranger(OcamModel model, CameraMount mount, LedLayout layout, RangingPara
   UVSWARM_CHECK(params_.pixel_sigma_px > 0.0 && params_.yaw_hypotheses >= 1 && params_.iterations >= 1, "ranging params");
   points_B_ = layout_.marker_points_B();
   yaw_symmetry_ = layout_.yaw_symmetry_order();
+  {
+    const double cell_rad = 2.0 * std::numbers::pi / (yaw_symmetry_ * std::max(1, params_.yaw_hypotheses / yaw_symmetry_));
+    yaw_prior_info_ = 12.0 / (cell_rad * cell_rad);
+  }
   for (auto* v : {&visible_, &subset_}) v->reserve(points_B_.size());
   faced_.reserve(points_B_.size());
   leds_at_ = layout_.leds_at_markers();
@@ -252,37 +258,57 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
       std::sort(set.begin(), set.end(), [&](int a, int b) {
         return (q0 + arm(psi, a) - t_lens).normalized().dot(h) < (q0 + arm(psi, b) - t_lens).normalized().dot(h);
       });
-      // (c) Gauss-Newton on the position.
-      Mat3 H = Mat3::Identity();
-      double chi2 = 0.0;
+      // (c) Gauss-Newton on the position, and with refine_yaw on the yaw too within the hypothesis's
+      // cell (a Gaussian prior of the cell's width / sqrt(12) about its centre: the cells' Gaussians
+      // together are about flat over the turn).
+      const bool yaw_free = params_.refine_yaw;
+      Mat4 H = Mat4::Identity();
+      double chi2 = 0.0, dpsi = 0.0;
       bool ok = true;
       for (int it = 0; it <= params_.iterations && ok; ++it) {
         H.setZero();
-        Vec3 g = Vec3::Zero();
+        Vec4 g = Vec4::Zero();
         chi2 = 0.0;
         for (int k = 0; k < n; ++k) {
           const Observation& o = obs_all[order[static_cast<std::size_t>(k)]];
-          const Vec3 q = q0 + arm(psi, set[static_cast<std::size_t>(k)]) - t_lens;
+          const Vec3 a = arm(psi + dpsi, set[static_cast<std::size_t>(k)]);
+          const Vec3 q = q0 + a - t_lens;
           const double rho = q.norm();
           if (!(rho > 1e-6)) { ok = false; break; }
           const Vec3 d = q / rho;
           const Eigen::Vector2d e = o.basis * d * o.inv_sigma;
-          const Mat23 J = o.basis * ((Mat3::Identity() - d * d.transpose()) / rho) * o.inv_sigma;
+          Eigen::Matrix<double, 2, 4> J;
+          J.leftCols<3>() = o.basis * ((Mat3::Identity() - d * d.transpose()) / rho) * o.inv_sigma;
+          J.col(3) = J.leftCols<3>() * Vec3::UnitZ().cross(a);
           H += J.transpose() * J;
           g += J.transpose() * e;
           chi2 += e.squaredNorm();
         }
-        if (!ok || it == params_.iterations) break;
-        const Vec3 step = H.ldlt().solve(-g);
-        if (!step.allFinite()) { ok = false; break; }
-        q0 += step;
+        if (!ok) break;
+        if (yaw_free) {
+          H(3, 3) += yaw_prior_info_;
+          g(3) += yaw_prior_info_ * dpsi;
+          chi2 += yaw_prior_info_ * dpsi * dpsi;
+        }
+        if (it == params_.iterations) break;
+        if (yaw_free) {
+          const Vec4 step = H.ldlt().solve(-g);
+          if (!step.allFinite()) { ok = false; break; }
+          q0 += step.head<3>();
+          dpsi += step(3);
+        } else {
+          const Vec3 step = H.topLeftCorner<3, 3>().ldlt().solve(-g.head<3>());
+          if (!step.allFinite()) { ok = false; break; }
+          q0 += step;
+        }
       }
       if (!ok) continue;
       const double range = (q0 - t_lens).norm();
       if (!(range >= params_.min_range_m && range <= params_.max_range_m)) continue;
-      const Mat3 cov = H.inverse();
+      // The position's covariance: with the yaw free, its marginal (the yaw's uncertainty included).
+      const Mat3 cov = yaw_free ? Mat3(H.inverse().topLeftCorner<3, 3>()) : Mat3(H.topLeftCorner<3, 3>().inverse());
       if (!cov.allFinite()) continue;
-      mix.add(q0, cov, chi2, prior, psi);
+      mix.add(q0, cov, chi2, prior, psi + dpsi);
     }
   }
 }
@@ -363,7 +389,10 @@ bool Ranger::estimate(const std::vector<MarkerPixel>& markers, const Mat3& R_HB,
   out.p_B = R_HB.transpose() * mean_p;
   out.cov_B = R_HB.transpose() * cov * R_HB;
   out.markers = used;
-  out.yaw_rad = mix.psi_best;
+  // The yaw modulo the layout's symmetry, in [0, period) (a refined yaw may leave its cell).
+  const double period = 2.0 * std::numbers::pi / yaw_symmetry_;
+  out.yaw_rad = mix.psi_best - period * std::floor(mix.psi_best / period);
+  if (out.yaw_rad >= period) out.yaw_rad = 0.0;
   return true;
 }
 

@@ -55,6 +55,7 @@ struct RangingParams {
   double unexplained_missing_weight = 0.0;  ///< > 0: prior of a set missing a visible, bright, in-image point (its track lost its ID); 0: no such set.
   double outlier_px = 0.0;                ///< > 0: with >= 3 markers and no fit within this noise, each marker in turn is left out, px.
   bool misfit_to_bearing = false;         ///< A fit beyond its chi^2 0.999 gate becomes a bearing (the markers' mean ray).
+  bool refine_yaw = true;                 ///< Each hypothesis's yaw is refined with its position, within its grid cell.
 };
 
 /// A marker in one camera's image.
@@ -113,6 +114,7 @@ class Ranger {
   std::vector<Vec3> points_B_;             // Marker points of the layout.
   std::vector<std::vector<int>> leds_at_;  // LEDs of each marker point.
   int yaw_symmetry_ = 1;                   // LedLayout::yaw_symmetry_order().
+  double yaw_prior_info_ = 0.0;            // 1 / variance of a hypothesis's yaw about its cell's centre, 1/rad^2.
   struct Observation;  // A marker's ray (ranging.cpp).
   // The weighted mixture of the hypotheses' Gaussians, accumulated without storing them.
   struct Mixture {
