@@ -52,7 +52,15 @@ TEST(NeighborFilter, AFixFarOutsideTheGateIsRejectedThenRestartsTheTrack) {
   f.update(2, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.6);
   f.update(2, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.7);  // Third in a row: restart there.
   EXPECT_NEAR(f.tracks()[0].p_W.x(), 15.0, 1e-9);
-  EXPECT_EQ(f.tracks()[0].hits, 1);
+  // Still confirmed: the neighbor does not vanish from the model while the new track builds up.
+  EXPECT_EQ(f.tracks()[0].hits, 5);
+  EXPECT_TRUE(f.is_confirmed(f.tracks()[0]));
+  // A track not yet confirmed restarts unconfirmed.
+  NeighborFilter g;
+  g.update(3, Vec3(5, 0, 0), Mat3::Identity() * 0.01, 0.0);
+  for (int k = 1; k <= 3; ++k) g.update(3, Vec3(15, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+  EXPECT_NEAR(g.tracks()[0].p_W.x(), 15.0, 1e-9);
+  EXPECT_FALSE(g.is_confirmed(g.tracks()[0]));
 }
 
 TEST(NeighborFilter, ARejectedDecisiveFixRestartsTheTrackAtOnceWhenEnabled) {
@@ -74,6 +82,28 @@ TEST(NeighborFilter, ARejectedDecisiveFixRestartsTheTrackAtOnceWhenEnabled) {
     for (int k = 0; k < 5; ++k) g.update(2, Vec3(5, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
     g.update(2, Vec3(8, 0, 0), Mat3::Identity() * 0.01, 0.5, /*decisive=*/false);
     EXPECT_NEAR(g.tracks()[0].p_W.x(), 5.0, 0.1);
+  }
+}
+
+TEST(NeighborFilter, BearingOnlyFixesMoveATrackAcrossTheirRayNotAlongIt) {
+  // A neighbor 3 m away along x, then one marker only for 2 s: the bearing fixes carry the ranging's
+  // prior range (8 m, std 5 m) every time. Taken as range measurements they would drag the track out
+  // toward 8 m; bearing-only, the track keeps its range and follows the bearing.
+  for (bool bearing : {false, true}) {
+    NeighborFilter f;
+    for (int k = 0; k < 10; ++k) f.update(4, Vec3(3, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+    const Vec3 ray = Vec3(1, 0.1, 0).normalized();  // The neighbor moved 0.3 m sideways, seen on this ray.
+    Mat3 R = 25.0 * ray * ray.transpose() + 0.3 * 0.3 * (Mat3::Identity() - ray * ray.transpose());
+    for (int k = 10; k < 30; ++k) f.update(4, 8.0 * ray, R, 0.1 * k, false, bearing ? ray : Vec3::Zero());
+    const NeighborTrack& t = f.tracks()[0];
+    const double range = t.p_W.norm();
+    const double off_ray = (t.p_W - t.p_W.dot(ray) * ray).norm();
+    if (bearing) {
+      EXPECT_NEAR(range, 3.0, 0.2) << "the track keeps its range";
+      EXPECT_LT(off_ray, 0.1) << "and follows the bearing";
+    } else {
+      EXPECT_GT(range, 4.0) << "the prior range, repeated, drags the track out";
+    }
   }
 }
 

@@ -89,7 +89,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
         const OwnState& o = own_at(fx.t_s);
         const geometry::Mat3 R = config_.uvdar_body_fixed ? geometry::Mat3(geometry::yaw_matrix(o.yaw_rad) * o.R_HB)
                                                            : geometry::yaw_matrix(o.yaw_rad);
-        filter_.update(fx.id, o.p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3);
+        const Vec3 bearing_W = fx.fix.markers == 1 ? Vec3(R * fx.fix.p_B) : Vec3::Zero();
+        filter_.update(fx.id, o.p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3, bearing_W);
       }
       const double period = 1.0 / config_.uvdar_rate_hz;
       next_uvdar_t_s_ = next_uvdar_t_s_ < 0.0 ? frame.t_s + period : next_uvdar_t_s_ + period;

@@ -285,7 +285,9 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
         if ((f - opt.warmup_frames) % opt.fix_every != 0) continue;
         const auto& fixes = pipe.measure();
         const auto tf0 = Clock::now();
-        for (const auto& fx : fixes) filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3);
+        for (const auto& fx : fixes)
+          filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3,
+                        fx.fix.markers == 1 ? fx.fix.p_B : Vec3::Zero());
         filter.prune(t);
         filter_us += std::chrono::duration<double, std::micro>(Clock::now() - tf0).count();
         for (const auto& fx : fixes) {

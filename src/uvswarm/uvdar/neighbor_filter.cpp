@@ -29,8 +29,13 @@ NeighborFilter::NeighborFilter(FilterParams params) : params_(params) {
                 "filter params");
 }
 
-void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive) {
-  if (!z_W.allFinite() || !R_W.allFinite()) return;
+void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double t_s, bool decisive, const Vec3& bearing_W) {
+  if (!z_W.allFinite() || !R_W_fix.allFinite() || !bearing_W.allFinite()) return;
+  // A bearing-only fix updates an existing track only across its ray: its range is the ranging's
+  // prior, the same for every such fix, not a measurement (repeated, it would drag the track out to
+  // the prior range). Along the ray its variance is taken as kNoRange_m^2.
+  Mat3 R_W = R_W_fix;
+  const double bearing_norm = bearing_W.norm();
   auto it = std::find_if(tracks_.begin(), tracks_.end(), [&](const NeighborTrack& t) { return t.id == id; });
   if (it == tracks_.end()) {
     NeighborTrack t;
@@ -40,6 +45,12 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s
     return;
   }
   NeighborTrack& t = *it;
+  if (bearing_norm > 0.0) {
+    constexpr double kNoRange_m = 1000.0;
+    const Vec3 u = bearing_W / bearing_norm;
+    const Mat3 across = Mat3::Identity() - u * u.transpose();
+    R_W = across * R_W_fix * across + kNoRange_m * kNoRange_m * u * u.transpose();
+  }
   // Predict to t_s.
   const double dt = std::max(0.0, t_s - t.t_s);
   Vec3 p = t.p_W + t.v_W * dt;
@@ -58,12 +69,15 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W, double t_s
   const Eigen::LDLT<Mat3> S_ldlt(S);
   const double d2 = r.dot(S_ldlt.solve(r));
   if (!(d2 <= params_.gate_chi2)) {
+    // A restarted track keeps its confirmation: the ID was right, the old track was not, and the
+    // neighbor must not vanish from the model while the new track builds up (a UAV closing in).
+    const int hits = t.hits;
     if (decisive && params_.decisive_reset) {
-      const int hits = std::max(t.hits, params_.confirm_hits);
-      start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
-      t.hits = hits;
+      start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
+      t.hits = std::max(hits, params_.confirm_hits);
     } else if (++t.rejections >= params_.reset_after_rejections) {
-      start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+      start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
+      t.hits = hits;
     }
     return;
   }

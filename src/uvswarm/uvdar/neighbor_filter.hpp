@@ -9,7 +9,7 @@
 // Model: white-noise acceleration (accel_sigma_mps2). A track is confirmed after `confirm_hits`
 // fixes, dropped `timeout_s` after its last fix; a fix whose Mahalanobis distance exceeds `gate_chi2`
 // is rejected, and `reset_after_rejections` consecutive rejections restart the track at the fix
-// (the ID was right, the old track was not).
+// (the ID was right, the old track was not), keeping its hits: a confirmed neighbor stays one.
 #pragma once
 
 #include <vector>
@@ -50,7 +50,10 @@ class NeighborFilter {
   /// Fixes of one ID must come in non-decreasing time. A `decisive` fix (one the ranging pins down
   /// without ambiguity: >= 3 markers) that the gate rejects restarts the track at once, still
   /// confirmed, when params.decisive_reset: the track was wrong, not the neighbor.
-  void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive = false);
+  /// A fix with a nonzero `bearing_W` (the ray's direction in W) is bearing-only (one marker: its
+  /// range is the ranging's prior): it starts a track like any fix, but updates one only across the ray.
+  void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive = false,
+              const Vec3& bearing_W = Vec3::Zero());
 
   /// Drops tracks whose last fix is older than now - timeout.
   void prune(double now_s);
