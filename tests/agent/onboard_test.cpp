@@ -437,6 +437,41 @@ TEST(Onboard, GoalDwellDelaysAdvancing) {
   EXPECT_EQ(ob.goal_index(), 1);
 }
 
+TEST(Onboard, GoalMarginGatesEnteringButTheDwellHoldsWithinTheFullRadius) {
+  // goal_radius 3 m, margin 1 m: the goal is entered within 2 m of the own estimate; the dwell then
+  // goes on within 3 m (a UAV at the edge of the crowd at a goal stays counted while it jostles), and
+  // only leaving the 3 m restarts it.
+  AgentConfig cfg = base_config();
+  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.goal_radius_m = 3.0;
+  cfg.goal_margin_m = 1.0;
+  cfg.goal_dwell_s = 0.25;
+  cfg.base_rate_hz = 10.0;
+  Onboard ob(cfg);
+  const OwnState deep{{8.5, 0, 0}, {0, 0, 0}, 0.0};   // 1.5 m from goal 0: inside the margin
+  const OwnState edge{{7.5, 0, 0}, {0, 0, 0}, 0.0};   // 2.5 m: within the radius, not the margin
+  const OwnState out{{6.5, 0, 0}, {0, 0, 0}, 0.0};    // 3.5 m: outside
+  ob.step(frame_at(0.0, edge));  // The edge alone does not enter.
+  ob.step(frame_at(0.1, edge));
+  ob.step(frame_at(0.2, edge));
+  ob.step(frame_at(0.3, edge));
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.4, deep));  // Enters at t = 0.4.
+  ob.step(frame_at(0.5, edge));  // Still dwelling at the edge.
+  ob.step(frame_at(0.6, edge));  // 0.2 s < 0.25 s.
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.7, edge));  // 0.3 s: moves on.
+  EXPECT_EQ(ob.goal_index(), 1);
+  // Leaving the full radius restarts the clock, and the edge alone does not enter again.
+  Onboard again(cfg);
+  again.step(frame_at(0.0, deep));
+  again.step(frame_at(0.1, out));   // Left: restart.
+  again.step(frame_at(0.2, edge));  // The edge does not re-enter.
+  again.step(frame_at(0.3, edge));
+  again.step(frame_at(0.4, edge));
+  EXPECT_EQ(again.goal_index(), 0);
+}
+
 TEST(Onboard, ModelRunsAtItsOwnRate) {
   // step() is called at 100 Hz; the model at lambda = 10 Hz. The own position changes every call
   // (y = t), so the goal direction, hence f, changes at every model step: the trace must change

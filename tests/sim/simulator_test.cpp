@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
@@ -183,6 +184,44 @@ flight: {model: full}
     EXPECT_TRUE(sim.flight_sim()->body(i).on_ground) << "agent " << i;
     EXPECT_LT((sim.state().p_W[i].head<2>() - s.swarm.goals_W[0].head<2>()).norm(), s.swarm.goal_radius_m + 6.0);
   }
+}
+
+TEST(Simulator, ALandedNeighborIsNoNeighborOfAUavStillFlying) {
+  // UAV 0 starts at the goal and lands there first; UAV 1 comes from 25 m away. While UAV 1 flies
+  // near the landed UAV 0, its model must not count it (its cohesion would pull UAV 1 toward the
+  // ground, held up by the altitude floor, wherever UAV 1's goal is); once UAV 1 lands itself, UAV 0
+  // counts again (at UAV 1's height, so that it touches down beside it).
+  const char* two_uavs = R"(
+name: late
+duration: 60
+swarm:
+  count: 2
+  start: {positions: [[0, 0, 5], [0, 25, 5]]}
+  goal: [0, 0, 5]
+perception:
+  neighbors: {model: noisy, sigma_r: 0.1, sigma_azimuth: 0.02}
+flight: {model: full}
+)";
+  const Scenario s = load_scenario(write_scenario("late", two_uavs), {});
+  Simulator sim(s, 1);
+  int near_while_landed = 0, counted_while_landing = 0;
+  while (sim.state().t_s < s.duration_s) {
+    sim.step();
+    const auto* a = sim.onboard(0).flight_stack();
+    const auto* b = sim.onboard(1).flight_stack();
+    if (a->phase() != agent::FlightPhase::kLanded) continue;
+    const auto& ids = sim.onboard(1).model_neighbor_ids();
+    const bool counted = std::find(ids.begin(), ids.end(), 0) != ids.end();
+    const double apart_m = (sim.state().p_W[1] - sim.state().p_W[0]).head<2>().norm();
+    if (b->phase() == agent::FlightPhase::kSwarm && apart_m < s.swarm.agent.model.neighbor_radius_m) {
+      ++near_while_landed;
+      EXPECT_FALSE(counted) << "t " << sim.state().t_s;
+    }
+    if (b->landing() && counted) ++counted_while_landing;
+  }
+  EXPECT_GT(near_while_landed, 50) << "UAV 1 must fly near the landed UAV 0 for the check to mean anything";
+  EXPECT_GT(counted_while_landing, 0);
+  EXPECT_EQ(sim.onboard(1).flight_stack()->phase(), agent::FlightPhase::kLanded);
 }
 
 TEST(Simulator, CountsAHeadOnCollisionOnce) {

@@ -111,6 +111,7 @@ const Command& Onboard::step(const SensorFrame& frame) {
 
   if (config_.supervisor) supervise(frame);
 
+  if (flight_ && flight_->swarming() && swarm_start_t_s_ < 0.0) swarm_start_t_s_ = frame.t_s;
   // The model runs at its own rate lambda (at the full flight level: once airborne).
   bool model_ran = false;
   if (frame.t_s + 1e-9 >= next_model_t_s_ && (!flight_ || flight_->swarming())) {
@@ -132,6 +133,15 @@ const Command& Onboard::step(const SensorFrame& frame) {
   return command_;
 }
 
+namespace {
+// A neighbor estimated below this height (the odometry's z: the ground is z = 0 of W) is on the ground.
+constexpr double kGroundedBelow_m = 2.0;
+constexpr double kAirborneAbove_m = 2.5;  // And above this, in flight.
+// Every UAV of the swarm has taken off this long after we started swarming (the take-offs start together
+// and take 4.9-6.6 s: docs/flight.md "Take-off"), s.
+constexpr double kTakeoffWindow_s = 10.0;
+}  // namespace
+
 template <class F>
 void Onboard::for_each_track(double tracker_coast_s, F&& f) const {
   if (pipeline_) {
@@ -148,13 +158,13 @@ void Onboard::remember_grounded(bool landing) {
   // seen high again is forgotten.
   // One seen descending is remembered too: it is landing, and it leaves our cameras' view downward
   // long before it is low when it lands below us.
-  constexpr double kLow_m = 2.0, kHigh_m = 2.5, kDescending_mps = 0.25;
+  constexpr double kDescending_mps = 0.25;
   auto consider = [&](int id, const Vec3& p_W, const Vec3& v_W) {
     auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
-    if (p_W.z() < kLow_m || v_W.z() < -kDescending_mps) {
+    if (p_W.z() < kGroundedBelow_m || v_W.z() < -kDescending_mps) {
       if (it == grounded_.end()) grounded_.push_back({id, p_W});
       else it->p_W = p_W;
-    } else if (it != grounded_.end() && p_W.z() > kHigh_m) {
+    } else if (it != grounded_.end() && p_W.z() > kAirborneAbove_m) {
       grounded_.erase(it);
     }
   };
@@ -226,6 +236,12 @@ void Onboard::run_model(const SensorFrame& frame) {
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
                          ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
                          : v_track_W;
+    // In flight, a neighbor on the ground once the take-off is over (it landed) is no neighbor of the
+    // model: its cohesion would hold us over it, the altitude floor or band keeping us up, far from our
+    // goal. (During the take-off window one still on the ground counts: it is about to climb.)
+    if (flight_ && !landing && frame.t_s - swarm_start_t_s_ > kTakeoffWindow_s && p_now_W.z() < kGroundedBelow_m &&
+        own.p_W.z() > kGroundedBelow_m)
+      return;
     Vec3 x_H = unrotate_yaw(own.yaw_rad, p_now_W - own.p_W);
     if (landing) x_H.z() = 0.0;
     neighbors_.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W)});
@@ -266,7 +282,12 @@ void Onboard::run_model(const SensorFrame& frame) {
   Vec3 goal_H = Vec3::Zero();
   if (has_goal) {
     const double radius = std::max(0.5 * config_.goal_radius_m, config_.goal_radius_m - config_.goal_margin_m);
-    if ((goals[goal_index_] - own.p_W).norm() <= radius) {
+    // An intermediate goal, once entered, is held within the full radius for the dwell (a UAV at the
+    // edge of the crowd there jostles in and out of the margin); the last one, where the UAV lands, within
+    // the margin (landing at the edge would leave the truth outside more often).
+    const double dist = (goals[goal_index_] - own.p_W).norm();
+    const bool last = goal_index_ + 1 == static_cast<int>(goals.size());
+    if (dist <= radius || (goal_entered_t_s_ >= 0.0 && !last && dist <= config_.goal_radius_m)) {
       if (goal_entered_t_s_ < 0.0) goal_entered_t_s_ = frame.t_s;
       if (goal_index_ + 1 == static_cast<int>(goals.size())) {
         final_reached_ = true;

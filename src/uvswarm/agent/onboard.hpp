@@ -29,11 +29,14 @@ struct AgentConfig {
   swarm::ModelParams model;        ///< The swarming model.
   std::vector<Vec3> goals_W;       ///< Goal sequence in the odometry frame (may be empty), m.
   double goal_radius_m = 3.0;      ///< A goal counts as reached within this distance, m (> 0).
-  /// The agent moves on only once its own estimate is this much inside goal_radius_m (its navigation
+  /// A goal is entered only once the own estimate is this much inside goal_radius_m (its navigation
   /// error: with GNSS the estimate is metres off, and the goal counts from the truth), m (>= 0).
   double goal_margin_m = 0.0;
-  double goal_dwell_s = 3.0;       ///< Time spent within goal_radius_m before moving on to the next goal, s (>= 0):
-                                   ///< the UAVs behind get there too before the first one leaves.
+  /// Time from entering a goal before moving on to the next, s (>= 0), spent within goal_radius_m (not
+  /// less the margin: a UAV at the edge of the crowd at the goal stays counted while it jostles; leaving
+  /// the radius restarts it): the UAVs behind get there too before the first one leaves. At the last
+  /// goal (then the UAV lands, at the full flight level) the dwell is within the margin.
+  double goal_dwell_s = 3.0;
   TrackerParams tracker;           ///< Neighbor tracking.
   double obstacle_margin_m = 0.0;  ///< Obstacles are inflated by this much (the UAV's own radius) before
                                    ///< they become virtual particles, m (>= 0).
@@ -163,6 +166,7 @@ class Onboard {
   std::vector<int> neighbor_ids_;                    // Their IDs (parallel to neighbors_).
   struct Grounded { int id; Vec3 p_W; };
   std::vector<Grounded> grounded_;                   // Neighbors seen resting on the ground (full flight).
+  double swarm_start_t_s_ = -1.0;                    // When we started swarming (full flight; -1: not yet), s.
   std::vector<swarm::VirtualParticle> particles_;    // Scratch.
   double next_model_t_s_ = -1.0;
   // The supervisor (config_.supervisor): latest message heard per sender, our own last broadcast,
