@@ -107,6 +107,56 @@ TEST(NeighborFilter, BearingOnlyFixesMoveATrackAcrossTheirRayNotAlongIt) {
   }
 }
 
+TEST(NeighborFilter, RejectedBearingOnlyFixesNeverRestartATrack) {
+  // A confirmed track 3 m away; then one-marker fixes on a ray 30 deg off it, their range the prior
+  // (8 m): outside the gate until the track, unfed, has grown uncertain enough across the ray.
+  // Restarted after three rejections, the neighbor would jump 8 m out on that ray.
+  NeighborFilter f;
+  for (int k = 0; k < 10; ++k) f.update(4, Vec3(3, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+  const Vec3 ray(std::cos(0.5236), std::sin(0.5236), 0.0);
+  const Mat3 R = 25.0 * ray * ray.transpose() + 0.01 * (Mat3::Identity() - ray * ray.transpose());
+  for (int k = 10; k < 13; ++k) {
+    f.update(4, 8.0 * ray, R, 0.1 * k, false, ray);
+    ASSERT_EQ(f.tracks().size(), 1u);
+    EXPECT_NEAR(f.tracks()[0].p_W.x(), 3.0, 1e-12) << "rejected, not restarted";
+    EXPECT_EQ(f.tracks()[0].rejections, 0) << "nor counted toward a restart";
+  }
+  for (int k = 13; k < 30; ++k) {
+    f.update(4, 8.0 * ray, R, 0.1 * k, false, ray);
+    EXPECT_LT(f.tracks()[0].p_W.norm(), 3.1) << "never out at the prior range, k " << k;
+  }
+  const Vec3 p = f.tracks()[0].p_W;
+  EXPECT_LT((p - p.dot(ray) * ray).norm(), 0.1) << "once admitted, the bearings pull the track onto their ray";
+  // The same fixes with their range (not bearing-only) restart it after three.
+  NeighborFilter g;
+  for (int k = 0; k < 10; ++k) g.update(4, Vec3(3, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
+  for (int k = 10; k < 13; ++k) g.update(4, 8.0 * ray, Mat3::Identity() * 0.01, 0.1 * k);
+  EXPECT_NEAR(g.tracks()[0].p_W.x(), 8.0 * ray.x(), 1e-9);
+}
+
+TEST(NeighborFilter, ATrackBornOfBearingsIsMarkedUnrangedUntilAFixWithARange) {
+  // A landed neighbor 3.9 m away first seen with one marker (forest_9 seed 22): the fixes carry the
+  // prior range, 8 m. The track is marked so (agent::Onboard keeps its memory of a landed neighbor
+  // over such a track); the first fix with a range clears the mark and pulls the track in.
+  NeighborFilter f;
+  const Vec3 ray = Vec3(1, 0, -1).normalized();
+  const Mat3 R = 25.0 * ray * ray.transpose() + 0.01 * (Mat3::Identity() - ray * ray.transpose());
+  for (int k = 0; k < 10; ++k) f.update(6, 8.0 * ray, R, 0.1 * k, false, ray);
+  ASSERT_EQ(f.tracks().size(), 1u);
+  EXPECT_TRUE(f.is_confirmed(f.tracks()[0]));
+  EXPECT_FALSE(f.tracks()[0].ranged);
+  EXPECT_NEAR(f.tracks()[0].p_W.norm(), 8.0, 0.01);
+  f.update(6, 3.9 * ray, Mat3::Identity() * 0.01, 1.0);
+  EXPECT_TRUE(f.tracks()[0].ranged);
+  EXPECT_NEAR(f.tracks()[0].p_W.norm(), 3.9, 0.1);
+  // Born of a ranged fix, a track is ranged, bearings after it or not.
+  NeighborFilter g;
+  g.update(6, 3.9 * ray, Mat3::Identity() * 0.01, 0.0);
+  for (int k = 1; k < 3; ++k) g.update(6, 8.0 * ray, R, 0.1 * k, false, ray);
+  EXPECT_TRUE(g.tracks()[0].ranged);
+  EXPECT_NEAR(g.tracks()[0].p_W.norm(), 3.9, 0.05);
+}
+
 TEST(NeighborFilter, NonFiniteFixesAreIgnored) {
   NeighborFilter f;
   f.update(3, Vec3(std::nan(""), 0, 0), Mat3::Identity(), 0.0);

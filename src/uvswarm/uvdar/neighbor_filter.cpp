@@ -41,6 +41,7 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
     NeighborTrack t;
     t.id = id;
     start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
+    t.ranged = bearing_norm == 0.0;
     tracks_.push_back(t);
     return;
   }
@@ -69,15 +70,21 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
   const Eigen::LDLT<Mat3> S_ldlt(S);
   const double d2 = r.dot(S_ldlt.solve(r));
   if (!(d2 <= params_.gate_chi2)) {
+    // A bearing-only fix neither restarts a track nor counts toward a restart: restarted there, the
+    // track would take the ranging's prior range. Without fixes that pass, the track grows uncertain
+    // across the ray until they do, or times out.
+    if (bearing_norm > 0.0) return;
     // A restarted track keeps its confirmation: the ID was right, the old track was not, and the
     // neighbor must not vanish from the model while the new track builds up (a UAV closing in).
     const int hits = t.hits;
     if (decisive && params_.decisive_reset) {
       start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
       t.hits = std::max(hits, params_.confirm_hits);
+      t.ranged = true;
     } else if (++t.rejections >= params_.reset_after_rejections) {
       start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
       t.hits = hits;
+      t.ranged = true;
     }
     return;
   }
@@ -96,6 +103,7 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
   t.t_s = t_s;
   ++t.hits;
   t.rejections = 0;
+  if (bearing_norm == 0.0) t.ranged = true;
 }
 
 void NeighborFilter::prune(double now_s) {
