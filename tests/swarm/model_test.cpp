@@ -499,18 +499,11 @@ TEST(CirculationSide, AStalledSideTurnsOver) {
   EXPECT_EQ(circulation_after_stall(-1, 20.0, {0.7, 1.0, 8}, m, p), -1);  // the new side's watch runs from 15 s
   // Progress: 3 m in the next 15 s keeps the side.
   EXPECT_EQ(circulation_after_stall(-1, 30.0, {0.7, 4.0, 8}, m, p), -1);
-  // A side change restarts the watch; a moment without obstacles (0) does not.
-  EXPECT_EQ(circulation_after_stall(1, 31.0, {0.7, 4.0, 8}, m, p), 1);
-  EXPECT_EQ(circulation_after_stall(0, 40.0, {0.7, 4.0, 8}, m, p), 0);
-  EXPECT_EQ(circulation_after_stall(1, 45.9, {0.7, 4.0, 8}, m, p), 1);
-  EXPECT_EQ(circulation_after_stall(1, 46.0, {0.7, 4.5, 8}, m, p), -1);  // 15 s since 31 s, 0.5 m
-  // The turned side is held while the UAV stays near where it turned, whatever the side rule says...
-  EXPECT_EQ(circulation_after_stall(0, 47.0, {0.7, 4.5, 8}, m, p), 0);
-  EXPECT_EQ(circulation_after_stall(1, 48.0, {1.5, 5.5, 8}, m, p), -1);
-  // ... and no longer once it has moved away (2 m): the side rule's choice starts a new watch.
-  EXPECT_EQ(circulation_after_stall(1, 50.0, {0.7, 6.6, 8}, m, p), 1);
-  EXPECT_FALSE(m.turned);
-  EXPECT_EQ(circulation_after_stall(1, 64.9, {0.7, 6.6, 8}, m, p), 1);
+  // A side change (here to 0 and back) restarts the watch.
+  EXPECT_EQ(circulation_after_stall(0, 31.0, {0.7, 4.0, 8}, m, p), 0);
+  EXPECT_EQ(circulation_after_stall(-1, 32.0, {0.7, 4.0, 8}, m, p), -1);
+  EXPECT_EQ(circulation_after_stall(-1, 46.9, {0.7, 4.0, 8}, m, p), -1);
+  EXPECT_EQ(circulation_after_stall(-1, 47.0, {0.7, 4.0, 8}, m, p), 1);
   // Off (as printed): never turns.
   p.circulation_stall_time_s = 0.0;
   CirculationStall off;

@@ -134,29 +134,6 @@ TEST(NeighborFilter, RejectedBearingOnlyFixesNeverRestartATrack) {
   EXPECT_NEAR(g.tracks()[0].p_W.x(), 8.0 * ray.x(), 1e-9);
 }
 
-TEST(NeighborFilter, ATrackBornOfBearingsIsMarkedUnrangedUntilAFixWithARange) {
-  // A landed neighbor 3.9 m away first seen with one marker (forest_9 seed 22): the fixes carry the
-  // prior range, 8 m. The track is marked so (agent::Onboard keeps its memory of a landed neighbor
-  // over such a track); the first fix with a range clears the mark and pulls the track in.
-  NeighborFilter f;
-  const Vec3 ray = Vec3(1, 0, -1).normalized();
-  const Mat3 R = 25.0 * ray * ray.transpose() + 0.01 * (Mat3::Identity() - ray * ray.transpose());
-  for (int k = 0; k < 10; ++k) f.update(6, 8.0 * ray, R, 0.1 * k, false, ray);
-  ASSERT_EQ(f.tracks().size(), 1u);
-  EXPECT_TRUE(f.is_confirmed(f.tracks()[0]));
-  EXPECT_FALSE(f.tracks()[0].ranged);
-  EXPECT_NEAR(f.tracks()[0].p_W.norm(), 8.0, 0.01);
-  f.update(6, 3.9 * ray, Mat3::Identity() * 0.01, 1.0);
-  EXPECT_TRUE(f.tracks()[0].ranged);
-  EXPECT_NEAR(f.tracks()[0].p_W.norm(), 3.9, 0.1);
-  // Born of a ranged fix, a track is ranged, bearings after it or not.
-  NeighborFilter g;
-  g.update(6, 3.9 * ray, Mat3::Identity() * 0.01, 0.0);
-  for (int k = 1; k < 3; ++k) g.update(6, 8.0 * ray, R, 0.1 * k, false, ray);
-  EXPECT_TRUE(g.tracks()[0].ranged);
-  EXPECT_NEAR(g.tracks()[0].p_W.norm(), 3.9, 0.05);
-}
-
 TEST(NeighborFilter, NonFiniteFixesAreIgnored) {
   NeighborFilter f;
   f.update(3, Vec3(std::nan(""), 0, 0), Mat3::Identity(), 0.0);

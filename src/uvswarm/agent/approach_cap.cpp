@@ -25,8 +25,7 @@ Vec3 cap_approach(const Vec3& v_in_H, const Vec3& v_own_H, std::span<const Obsta
     const double s = v_H.dot(toward_H);
     if (s > s_max) v_H -= (s - s_max) * toward_H;
   };
-  // The closing speed: we shed `neighbor_share` of its excess (1: all of it, assuming nothing of the
-  // neighbor; it may be pinned against a trunk by its own obstacle cap, or not see us).
+  // The closing speed, shared half and half (every UAV runs this same rule: reciprocal, without talking).
   auto cap_neighbor = [&](const swarm::Neighbor& nb) {
     const double d = nb.x_m.norm();
     if (d <= 1e-9) return;
@@ -34,7 +33,7 @@ Vec3 cap_approach(const Vec3& v_in_H, const Vec3& v_own_H, std::span<const Obsta
     const double s_max = stopping_speed(d - c.neighbor_clearance_m, c);
     const Vec3 v_j = c.printed_neighbor_velocity ? Vec3(nb.v_mps + 2.0 * v_own_H) : nb.v_mps;
     const double closing = (v_H - v_j).dot(n);
-    if (closing > s_max) v_H -= c.neighbor_share * (closing - s_max) * n;
+    if (closing > s_max) v_H -= 0.5 * (closing - s_max) * n;
   };
   auto cap_obstacles = [&] {
     for (const ObstacleCircle& o : circles) cap(o.c_H, o.c_H.head<2>().norm() - o.radius_m);

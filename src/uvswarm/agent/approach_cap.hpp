@@ -1,7 +1,7 @@
 // The full flight level's approach-speed cap (FlightStackConfig::approach_decel_fraction), as a pure
 // function of what the agent perceives: the model's velocity toward each perceived obstacle is capped
 // so that braking at `decel_mps2` after `latency_s` stops `clearance_m` from its surface, and the
-// closing speed toward each neighbor (its tracked velocity taken as it is) so that the two stop
+// closing speed toward each neighbor so that two UAVs running the same rule (each taking half) stop
 // `neighbor_clearance_m` apart. Sideways motion is untouched.
 #pragma once
 
@@ -19,11 +19,6 @@ struct ApproachCap {
   double clearance_m = 0.8;           ///< Stop this far from an obstacle's surface, m.
   double neighbor_clearance_m = 1.6;  ///< Stop this far from a neighbor, m (0: neighbors not capped).
   double max_speed_mps = 2.0;         ///< The result's speed bound (v_m), m/s.
-  /// Share of a neighbor's excess closing speed this UAV sheds: 1 takes it all, assuming nothing of the
-  /// neighbor; 0.5 the reciprocal half, which fails when the neighbor cannot give way (forest_9 with
-  /// UVDAR, seed 2: two UAVs each pinned between the other and a trunk by their obstacle caps closed
-  /// to 1.29 m; 1.83 m taking it all).
-  double neighbor_share = 1.0;
   /// Neighbors' velocities as the printed eq. (2) gives them (v_j - 2 v_i): add 2 v_i back.
   bool printed_neighbor_velocity = false;
 };

@@ -67,8 +67,8 @@ struct FlightStackConfig {
   double approach_decel_fraction = 0.5;
   double approach_latency_s = 0.3;          ///< s (>= 0).
   double approach_clearance_m = 0.8;        ///< m (>= 0).
-  /// The same for neighbors: the closing speed toward each is capped (this UAV shedding all of the
-  /// excess: agent/approach_cap.hpp) so that two stop this far apart, m (0: neighbors not capped).
+  /// The same for neighbors: the closing speed toward each is capped (each UAV takes half) so that
+  /// two stop this far apart, m (0: neighbors not capped).
   double approach_neighbor_clearance_m = 1.6;
 };
 

@@ -146,9 +146,9 @@ template <class F>
 void Onboard::for_each_track(double tracker_coast_s, F&& f) const {
   if (pipeline_) {
     for (const uvdar::NeighborTrack& t : filter_.tracks())
-      if (filter_.is_confirmed(t)) f(t.id, t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s, t.ranged);
+      if (filter_.is_confirmed(t)) f(t.id, t.p_W, t.v_W, t.t_s, config_.uvdar_coast_s);
   } else {
-    for (const Track& t : tracker_.tracks()) f(t.id, t.p_W, t.v_W, t.t_s, tracker_coast_s, true);
+    for (const Track& t : tracker_.tracks()) f(t.id, t.p_W, t.v_W, t.t_s, tracker_coast_s);
   }
 }
 
@@ -168,13 +168,7 @@ void Onboard::remember_grounded(bool landing) {
       grounded_.erase(it);
     }
   };
-  // Not from a track born of one-marker fixes that never had a range (at the ranging's 8 m prior): it
-  // would replace where the neighbor was seen landing (forest_9 with UVDAR, seed 22: a landed UAV
-  // 3.9 m away came into view with one marker at an image's edge, the memory moved 4.8 m out, and
-  // the UAV landing beside it touched down on it).
-  for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3& v_W, double, double, bool ranged) {
-    if (ranged) consider(id, p_W, v_W);
-  });
+  for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3& v_W, double, double) { consider(id, p_W, v_W); });
   if (!landing) return;
   // While landing they count as neighbors (at our own height, like the others), unless tracked now.
   for (const Grounded& g : grounded_) {
@@ -191,7 +185,7 @@ void Onboard::extract_obstacles(const SensorFrame& frame) {
   // Our neighbor estimates at the scan's time, in H: their returns are not obstacles.
   const OwnState& own = own_;
   neighbors_scan_H_.clear();
-  for_each_track(1.0, [&](int, const Vec3& p_W, const Vec3& v_W, double t_s, double coast_s, bool) {
+  for_each_track(1.0, [&](int, const Vec3& p_W, const Vec3& v_W, double t_s, double coast_s) {
     const Vec3 p_now_W = p_W + v_W * std::clamp(frame.scan.t_s - t_s, 0.0, coast_s);
     neighbors_scan_H_.push_back(unrotate_yaw(own.yaw_rad, p_now_W - own.p_W));
   });
@@ -237,11 +231,7 @@ void Onboard::run_model(const SensorFrame& frame) {
   const bool landing = flight_ && flight_->landing();
   neighbors_.clear();
   neighbor_ids_.clear();
-  auto add_neighbor = [&](int id, const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s, bool ranged) {
-    // Landing, a remembered landed neighbor stands for a track without a range (remember_grounded).
-    if (landing && !ranged &&
-        std::any_of(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; }))
-      return;
+  auto add_neighbor = [&](int id, const Vec3& p_W, const Vec3& v_track_W, double t_s, double coast_s) {
     const Vec3 p_now_W = p_W + v_track_W * std::min(frame.t_s - t_s, coast_s);
     const Vec3 v_W = config_.model.neighbor_velocity == swarm::NeighborVelocity::kPrinted
                          ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i

@@ -142,9 +142,8 @@ class Onboard {
   void run_model(const SensorFrame& frame);
   void extract_obstacles(const SensorFrame& frame);
   void remember_grounded(bool landing);  // Full flight: landed neighbors.
-  // Calls f(id, p_W, v_W, t_s, coast_s, ranged) for each neighbor track the agent trusts: the UVDAR
-  // filter's confirmed tracks (coasting uvdar_coast_s; `ranged` false for one born of one-marker fixes
-  // that has had no range since), else the direct-localization tracker's (tracker_coast_s; ranged).
+  // Calls f(id, p_W, v_W, t_s, coast_s) for each neighbor track the agent trusts: the UVDAR filter's
+  // confirmed tracks (coasting uvdar_coast_s), else the direct-localization tracker's (tracker_coast_s).
   template <class F>
   void for_each_track(double tracker_coast_s, F&& f) const;
 

@@ -163,22 +163,15 @@ int circulation_side(int previous_sign, std::span<const VirtualParticle> particl
 }
 
 int circulation_after_stall(int sign, double t_s, const Vec3& p_m, CirculationStall& memory, const ModelParams& p) {
-  if (p.circulation_stall_time_s <= 0.0) return sign;
-  // No obstacle inside R_o for a moment: the watch goes on (a UAV bouncing between two trunks leaves
-  // R_o for a step every few seconds: forest_9 with UVDAR, seed 7, 200 s in front of one gap).
-  if (sign == 0) return 0;
-  const double moved_m = (p_m - memory.since_p_m).head<2>().norm();
-  if (sign != memory.sign) {
-    // A side turned over is held, whatever the side rule chooses again, until the UAV has left the
-    // place where it stalled.
-    if (memory.turned && moved_m < p.circulation_stall_distance_m) return memory.sign;
-    memory = {sign, t_s, p_m, false};
+  if (p.circulation_stall_time_s <= 0.0 || sign == 0 || sign != memory.sign) {
+    memory = {sign, t_s, p_m};
     return sign;
   }
   if (t_s - memory.since_t_s < p.circulation_stall_time_s) return sign;
-  const bool stalled = moved_m < p.circulation_stall_distance_m;
-  memory = {stalled ? -sign : sign, t_s, p_m, stalled};
-  return memory.sign;
+  const bool stalled = (p_m - memory.since_p_m).head<2>().norm() < p.circulation_stall_distance_m;
+  const int out = stalled ? -sign : sign;
+  memory = {out, t_s, p_m};
+  return out;
 }
 
 Vec3 goal_velocity(const Vec3& goal_m, const ModelParams& p) {

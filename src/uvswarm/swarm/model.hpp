@@ -97,17 +97,13 @@ struct CirculationStall {
   int sign = 0;            ///< The side being watched (0: none).
   double since_t_s = 0.0;  ///< When the watch started, s.
   Vec3 since_p_m = Vec3::Zero();  ///< Where the UAV was then (any fixed frame, e.g. its odometry), m.
-  bool turned = false;     ///< The watch started with a turn-over (held until the UAV moves away).
 };
 
 /// The side to use after a stall check: `sign` (circulation_side's choice) unless the same nonzero
 /// side has been held for ModelParams::circulation_stall_time_s while the UAV (at `p_m` at time
 /// `t_s`, in the frame of the memory) moved less than circulation_stall_distance_m horizontally: then
-/// -sign (the caller passes it back as circulation_side's previous sign, so it is held), and that
-/// turned side is returned for any nonzero `sign` until the UAV is circulation_stall_distance_m from
-/// where it turned. Each window restarts when the side changes or is checked; a `sign` of 0 (no
-/// obstacle inside R_o for a moment) is returned without touching the watch. Off (returns `sign`)
-/// with a stall time of 0.
+/// -sign (the caller passes it back as circulation_side's previous sign, so it is held). Each window
+/// restarts when the side changes or is checked. Off (returns `sign`) with a stall time of 0.
 int circulation_after_stall(int sign, double t_s, const Vec3& p_m, CirculationStall& memory, const ModelParams& p);
 
 /// Goal attraction v_n for a goal at `goal_m` relative to i (in H_i), m/s.

@@ -41,7 +41,6 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
     NeighborTrack t;
     t.id = id;
     start(t, z_W, R_W, t_s, params_.initial_speed_sigma_mps);
-    t.ranged = bearing_norm == 0.0;
     tracks_.push_back(t);
     return;
   }
@@ -80,11 +79,9 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
     if (decisive && params_.decisive_reset) {
       start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
       t.hits = std::max(hits, params_.confirm_hits);
-      t.ranged = true;
     } else if (++t.rejections >= params_.reset_after_rejections) {
       start(t, z_W, R_W_fix, t_s, params_.initial_speed_sigma_mps);
       t.hits = hits;
-      t.ranged = true;
     }
     return;
   }
@@ -103,7 +100,6 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
   t.t_s = t_s;
   ++t.hits;
   t.rejections = 0;
-  if (bearing_norm == 0.0) t.ranged = true;
 }
 
 void NeighborFilter::prune(double now_s) {

@@ -41,10 +41,6 @@ struct NeighborTrack {
   double t_s = 0.0;                 ///< Time of the last fix, s.
   int hits = 0;                     ///< Fixes folded in.
   int rejections = 0;               ///< Consecutive rejected fixes.
-  /// Has had a fix with a range (>= 2 markers): a track born of bearing-only fixes has the ranging's
-  /// prior range, not a measured one, until one comes (agent::Onboard does not remember a landed
-  /// neighbor from such a track).
-  bool ranged = false;
 };
 
 class NeighborFilter {
@@ -56,8 +52,7 @@ class NeighborFilter {
   /// without ambiguity: >= 3 markers) that the gate rejects restarts the track at once, still
   /// confirmed, when params.decisive_reset: the track was wrong, not the neighbor.
   /// A fix with a nonzero `bearing_W` (the ray's direction in W) is bearing-only (one marker: its
-  /// range is the ranging's prior): it starts a track like any fix (`ranged` false until a fix with a
-  /// range comes), but updates one only across the ray,
+  /// range is the ranging's prior): it starts a track like any fix, but updates one only across the ray,
   /// and one the gate rejects is dropped: it neither restarts the track nor counts toward a restart.
   void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive = false,
               const Vec3& bearing_W = Vec3::Zero());
