@@ -50,16 +50,48 @@ TEST(ApproachCap, OnlyTheApproachIsCapped) {
   EXPECT_NEAR(w.y(), stopping_speed(0.2, c), 1e-12);
 }
 
-TEST(ApproachCap, ANeighborTakesHalfOfTheExcessClosingSpeed) {
+TEST(ApproachCap, TwoApproachingNeighborsEachShedHalfOfTheExcess) {
   const ApproachCap c = cap_params();
-  // Neighbor 3.6 m ahead, still: room 2 m, s_max 1.7224; closing 2 -> we shed half the excess.
-  const std::vector<swarm::Neighbor> nb{{{3.6, 0, 0}, Vec3::Zero()}};
-  const Vec3 v = cap_approach({2.0, 0, 0}, Vec3::Zero(), {}, {}, nb, c);
-  const double s_max = stopping_speed(2.0, c);
-  EXPECT_NEAR(v.x(), 2.0 - 0.5 * (2.0 - s_max) - 0.5 * 0.5 * (2.0 - s_max), 1e-12);  // Two passes.
+  const double s_max = stopping_speed(2.0, c);  // Neighbor 3.6 m ahead: room 2 m, s_max 1.7224.
+  // Both at 2 m/s: each keeps to its half, s_max / 2; the second pass, against the same neighbor,
+  // sheds half of what the neighbor's unchanged 2 m/s still leaves in excess.
+  const std::vector<swarm::Neighbor> both{{{3.6, 0, 0}, {-2.0, 0, 0}}};
+  const double half = 0.5 * s_max;
+  EXPECT_NEAR(cap_approach({2.0, 0, 0}, Vec3::Zero(), {}, {}, both, c).x(),
+              half - 0.5 * (half + 2.0 - s_max), 1e-12);
+  // The neighbor faster (2.5 m/s) than we (1 m/s): the reciprocal half makes us give way more.
+  const std::vector<swarm::Neighbor> fast{{{3.6, 0, 0}, {-2.5, 0, 0}}};
+  const double pass1 = 1.0 - 0.5 * (1.0 + 2.5 - s_max);
+  EXPECT_NEAR(cap_approach({1.0, 0, 0}, Vec3::Zero(), {}, {}, fast, c).x(),
+              pass1 - 0.5 * (pass1 + 2.5 - s_max), 1e-12);
   ApproachCap off = c;
   off.neighbor_clearance_m = 0.0;
-  EXPECT_EQ(cap_approach({2.0, 0, 0}, Vec3::Zero(), {}, {}, nb, off), Vec3(2.0, 0, 0));
+  EXPECT_EQ(cap_approach({2.0, 0, 0}, Vec3::Zero(), {}, {}, both, off), Vec3(2.0, 0, 0));
+}
+
+TEST(ApproachCap, AStillNeighborLeavesUsTheWholeExcess) {
+  const ApproachCap c = cap_params();
+  // The neighbor 3.6 m ahead is still (pinned against a trunk, say): its half would never be shed,
+  // so we alone keep to s_max. (The reciprocal half alone gave 2 - 3/4 (2 - s_max) = 1.79 > s_max.)
+  const std::vector<swarm::Neighbor> nb{{{3.6, 0, 0}, Vec3::Zero()}};
+  const Vec3 v = cap_approach({2.0, 0.5, 0}, Vec3::Zero(), {}, {}, nb, c);
+  EXPECT_NEAR(v.x(), stopping_speed(2.0, c), 1e-12);
+  EXPECT_NEAR(v.y(), 0.5, 1e-12);  // Sideways untouched.
+}
+
+TEST(ApproachCap, ANeighborsRetreatIsNoRoomToCloseIn) {
+  const ApproachCap c = cap_params();
+  // forest_9 with UVDAR, seed 2, at 54.0 s: UAV 4 2.27 m from UAV 0 (room 0.67 m, s_max 0.896),
+  // UAV 0 backing away at 0.43 m/s toward a trunk, where its obstacle cap stopped it half a second
+  // later. Counting the retreat as room let UAV 4 come on at 1.3 m/s (closing 0.87 < s_max); the pair
+  // then closed to 1.29 m. Now UAV 4 keeps to what it alone could stop from.
+  const std::vector<swarm::Neighbor> nb{{{2.27, 0, 0}, {0.43, 0, 0}}};
+  const Vec3 v = cap_approach({1.3, 0, 0}, Vec3::Zero(), {}, {}, nb, c);
+  const double s_max = stopping_speed(2.27 - c.neighbor_clearance_m, c);
+  EXPECT_NEAR(s_max, 0.896, 1e-3);
+  EXPECT_NEAR(v.x(), s_max, 1e-12);
+  // Within what we alone could stop from: unchanged, whatever the neighbor does.
+  EXPECT_EQ(cap_approach({0.8, 0, 0}, Vec3::Zero(), {}, {}, nb, c), Vec3(0.8, 0, 0));
 }
 
 TEST(ApproachCap, AWrongTrackRushingAtUsNeverPushesUsIntoATrunkNorPastVmax) {

@@ -25,15 +25,22 @@ Vec3 cap_approach(const Vec3& v_in_H, const Vec3& v_own_H, std::span<const Obsta
     const double s = v_H.dot(toward_H);
     if (s > s_max) v_H -= (s - s_max) * toward_H;
   };
-  // The closing speed, shared half and half (every UAV runs this same rule: reciprocal, without talking).
+  // Every UAV runs this same rule: reciprocal, without talking.
   auto cap_neighbor = [&](const swarm::Neighbor& nb) {
     const double d = nb.x_m.norm();
     if (d <= 1e-9) return;
     const Vec3 n = nb.x_m / d;
     const double s_max = stopping_speed(d - c.neighbor_clearance_m, c);
     const Vec3 v_j = c.printed_neighbor_velocity ? Vec3(nb.v_mps + 2.0 * v_own_H) : nb.v_mps;
-    const double closing = (v_H - v_j).dot(n);
-    if (closing > s_max) v_H -= 0.5 * (closing - s_max) * n;
+    const double a_i = v_H.dot(n), a_j = -v_j.dot(n);  // Our approach, and the neighbor's toward us.
+    // The reciprocal half: both approaching, each sheds half the excess closing speed.
+    const double reciprocal = a_i - 0.5 * std::max(0.0, a_i + a_j - s_max);
+    // And never faster than the larger of our half of s_max and what the neighbor's approach leaves
+    // of it: a neighbor that has stopped (pinned against a trunk, say) leaves the whole excess to us,
+    // and its retreat is no room (it may stop any moment).
+    const double alone = std::max(0.5 * s_max, s_max - std::max(0.0, a_j));
+    const double a_max = std::min(reciprocal, alone);
+    if (a_i > a_max) v_H -= (a_i - a_max) * n;
   };
   auto cap_obstacles = [&] {
     for (const ObstacleCircle& o : circles) cap(o.c_H, o.c_H.head<2>().norm() - o.radius_m);

@@ -1,8 +1,10 @@
 // The full flight level's approach-speed cap (FlightStackConfig::approach_decel_fraction), as a pure
 // function of what the agent perceives: the model's velocity toward each perceived obstacle is capped
 // so that braking at `decel_mps2` after `latency_s` stops `clearance_m` from its surface, and the
-// closing speed toward each neighbor so that two UAVs running the same rule (each taking half) stop
-// `neighbor_clearance_m` apart. Sideways motion is untouched.
+// approach toward each neighbor so that two UAVs running the same rule stop `neighbor_clearance_m`
+// apart: each sheds half of the excess closing speed (reciprocal), and never approaches faster than
+// the larger of its half and what the neighbor's own approach leaves, a neighbor's retreat counting
+// as no room (it may be pinned against an obstacle, or about to be). Sideways motion is untouched.
 #pragma once
 
 #include <span>
