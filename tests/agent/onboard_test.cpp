@@ -437,6 +437,33 @@ TEST(Onboard, GoalDwellDelaysAdvancing) {
   EXPECT_EQ(ob.goal_index(), 1);
 }
 
+TEST(Onboard, GoalDwellLastsWhileWeStillGetCloser) {
+  // open_4 with UVDAR, seed 6: a UAV left goal 1 after its 3 s dwell while still closing in at
+  // 0.5 m/s; its GNSS estimate was 2.9 m from the goal, its truth 5.3 m (radius 5.2 m). The dwell now
+  // lasts on while the estimated distance still shrinks (by 0.1 m within dwell/3), at most 3 x dwell.
+  AgentConfig cfg = base_config();
+  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.goal_radius_m = 3.0;
+  cfg.goal_dwell_s = 0.3;
+  cfg.base_rate_hz = 10.0;
+  auto at = [](double x) { return OwnState{{x, 0, 0}, {0, 0, 0}, 0.0}; };
+  Onboard ob(cfg);
+  ob.step(frame_at(0.0, at(7.5)));  // Enters, 2.5 m from goal 0.
+  ob.step(frame_at(0.1, at(7.7)));
+  ob.step(frame_at(0.2, at(7.9)));
+  ob.step(frame_at(0.3, at(8.1)));  // 0.3 s in, but 0.2 m closer than 0.1 s ago: on.
+  ob.step(frame_at(0.4, at(8.3)));
+  EXPECT_EQ(ob.goal_index(), 0);
+  ob.step(frame_at(0.5, at(8.3)));  // Stopped: 0.1 s (dwell/3) since the last step closer.
+  EXPECT_EQ(ob.goal_index(), 1);
+  // Closing in all the while: moves on at 3 x dwell all the same.
+  Onboard on(cfg);
+  int k = 0;
+  for (; k <= 12 && on.goal_index() == 0; ++k) on.step(frame_at(0.1 * k, at(7.05 + 0.2 * k)));
+  EXPECT_EQ(on.goal_index(), 1);
+  EXPECT_EQ(k - 1, 9);  // Advanced at t = 0.9 s.
+}
+
 TEST(Onboard, GoalMarginGatesEnteringButTheDwellHoldsWithinTheFullRadius) {
   // goal_radius 3 m, margin 1 m: the goal is entered within 2 m of the own estimate; the dwell then
   // goes on within 3 m (a UAV at the edge of the crowd at a goal stays counted while it jostles), and

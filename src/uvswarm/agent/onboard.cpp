@@ -221,6 +221,11 @@ void Onboard::extract_obstacles(const SensorFrame& frame) {
   lidar_counts_.lines += static_cast<long>(lines_.size());
 }
 
+bool Onboard::dwelt(double t_s) const {
+  const double in_s = t_s - goal_entered_t_s_, dwell = config_.goal_dwell_s;
+  return in_s + 1e-9 >= dwell && (t_s - goal_closer_t_s_ + 1e-9 >= dwell / 3.0 || in_s + 1e-9 >= 3.0 * dwell);
+}
+
 void Onboard::run_model(const SensorFrame& frame) {
   const OwnState& own = own_;
   const Vec3 v_i_H = unrotate_yaw(own.yaw_rad, own.v_W);
@@ -288,10 +293,16 @@ void Onboard::run_model(const SensorFrame& frame) {
     const double dist = (goals[goal_index_] - own.p_W).norm();
     const bool last = goal_index_ + 1 == static_cast<int>(goals.size());
     if (dist <= radius || (goal_entered_t_s_ >= 0.0 && !last && dist <= config_.goal_radius_m)) {
-      if (goal_entered_t_s_ < 0.0) goal_entered_t_s_ = frame.t_s;
+      if (goal_entered_t_s_ < 0.0) {
+        goal_entered_t_s_ = goal_closer_t_s_ = frame.t_s;
+        goal_closest_m_ = dist;
+      } else if (dist < goal_closest_m_ - 0.1) {
+        goal_closest_m_ = dist;
+        goal_closer_t_s_ = frame.t_s;
+      }
       if (goal_index_ + 1 == static_cast<int>(goals.size())) {
         final_reached_ = true;
-      } else if (frame.t_s - goal_entered_t_s_ >= config_.goal_dwell_s) {
+      } else if (dwelt(frame.t_s)) {
         ++goal_index_;
         goal_entered_t_s_ = -1.0;
       }

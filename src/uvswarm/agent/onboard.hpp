@@ -35,7 +35,11 @@ struct AgentConfig {
   /// Time from entering a goal before moving on to the next, s (>= 0), spent within goal_radius_m (not
   /// less the margin: a UAV at the edge of the crowd at the goal stays counted while it jostles; leaving
   /// the radius restarts it): the UAVs behind get there too before the first one leaves. At the last
-  /// goal (then the UAV lands, at the full flight level) the dwell is within the margin.
+  /// goal (then the UAV lands, at the full flight level) the dwell is within the margin. At an
+  /// intermediate goal the dwell lasts on while we still get closer (by 0.1 m within the last third
+  /// of it; at most three times as long): a UAV still on its way in goes on in, deeper than its
+  /// estimate's error at best. (At the last goal, not: UAVs hovering on in the crowd there came closer,
+  /// forest_9 seed 29 1.39 m against 1.75.)
   double goal_dwell_s = 3.0;
   TrackerParams tracker;           ///< Neighbor tracking.
   double obstacle_margin_m = 0.0;  ///< Obstacles are inflated by this much (the UAV's own radius) before
@@ -183,6 +187,9 @@ class Onboard {
   swarm::CirculationStall circulation_stall_;  // Stall watch of that side (swarm::circulation_after_stall).
   int goal_index_ = 0;
   double goal_entered_t_s_ = -1.0;  // When we entered the current goal's radius (-1: outside).
+  double goal_closest_m_ = 0.0;     // Our closest estimated distance to it since then, m,
+  double goal_closer_t_s_ = -1.0;   // and when it last improved by 0.1 m, s.
+  bool dwelt(double t_s) const;     // The dwell at the current (intermediate) goal is over.
   bool final_reached_ = false;
   Command command_;
   ModelTrace trace_;
