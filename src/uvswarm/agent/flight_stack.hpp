@@ -67,8 +67,9 @@ struct FlightStackConfig {
   double approach_decel_fraction = 0.5;
   double approach_latency_s = 0.3;          ///< s (>= 0).
   double approach_clearance_m = 0.8;        ///< m (>= 0).
-  /// The same for neighbors: the closing speed toward each is capped (each UAV takes half) so that
-  /// two stop this far apart, m (0: neighbors not capped).
+  /// The same for neighbors: the approach toward each is capped (agent::cap_approach: each UAV sheds
+  /// half of the excess closing speed, a neighbor's retreat counting as no room) so that two stop this
+  /// far apart, m (0: neighbors not capped).
   double approach_neighbor_clearance_m = 1.6;
 };
 
