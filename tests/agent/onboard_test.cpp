@@ -406,14 +406,20 @@ TEST(Onboard, GoalSequenceAdvancesWithinGoalRadius) {
   EXPECT_TRUE(ob.final_goal_reached());
 }
 
-TEST(Onboard, GoalDwellDelaysAdvancing) {
-  // goal_dwell_s = 0.25: the agent must stay within the radius of an intermediate goal that long
-  // (measured from entering it, at model steps) before moving on; leaving restarts the clock.
+// Two goals, (10, 0, 0) then (10, 10, 0), radius 3 m, the model at 10 Hz: the goal-sequence tests.
+AgentConfig two_goal_config(double dwell_s) {
   AgentConfig cfg = base_config();
   cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
   cfg.goal_radius_m = 3.0;
-  cfg.goal_dwell_s = 0.25;
+  cfg.goal_dwell_s = dwell_s;
   cfg.base_rate_hz = 10.0;
+  return cfg;
+}
+
+TEST(Onboard, GoalDwellDelaysAdvancing) {
+  // goal_dwell_s = 0.25: the agent must stay within the radius of an intermediate goal that long
+  // (measured from entering it, at model steps) before moving on; leaving restarts the clock.
+  const AgentConfig cfg = two_goal_config(0.25);
   Onboard ob(cfg);
   const OwnState inside{{8, 0, 0}, {0, 0, 0}, 0.0};   // 2 m from goal 0
   const OwnState outside{{5, 0, 0}, {0, 0, 0}, 0.0};  // 5 m from goal 0
@@ -441,11 +447,7 @@ TEST(Onboard, GoalDwellLastsWhileWeStillGetCloser) {
   // open_4 with UVDAR, seed 6: a UAV left goal 1 after its 3 s dwell while still closing in at
   // 0.5 m/s; its GNSS estimate was 2.9 m from the goal, its truth 5.3 m (radius 5.2 m). The dwell now
   // lasts on while the estimated distance still shrinks (by 0.1 m within dwell/3), at most 3 x dwell.
-  AgentConfig cfg = base_config();
-  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
-  cfg.goal_radius_m = 3.0;
-  cfg.goal_dwell_s = 0.3;
-  cfg.base_rate_hz = 10.0;
+  const AgentConfig cfg = two_goal_config(0.3);
   auto at = [](double x) { return OwnState{{x, 0, 0}, {0, 0, 0}, 0.0}; };
   Onboard ob(cfg);
   ob.step(frame_at(0.0, at(7.5)));  // Enters, 2.5 m from goal 0.
@@ -468,12 +470,8 @@ TEST(Onboard, GoalMarginGatesEnteringButTheDwellHoldsWithinTheFullRadius) {
   // goal_radius 3 m, margin 1 m: the goal is entered within 2 m of the own estimate; the dwell then
   // goes on within 3 m (a UAV at the edge of the crowd at a goal stays counted while it jostles), and
   // only leaving the 3 m restarts it.
-  AgentConfig cfg = base_config();
-  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
-  cfg.goal_radius_m = 3.0;
+  AgentConfig cfg = two_goal_config(0.25);
   cfg.goal_margin_m = 1.0;
-  cfg.goal_dwell_s = 0.25;
-  cfg.base_rate_hz = 10.0;
   Onboard ob(cfg);
   const OwnState deep{{8.5, 0, 0}, {0, 0, 0}, 0.0};   // 1.5 m from goal 0: inside the margin
   const OwnState edge{{7.5, 0, 0}, {0, 0, 0}, 0.0};   // 2.5 m: within the radius, not the margin

@@ -221,9 +221,17 @@ void Onboard::extract_obstacles(const SensorFrame& frame) {
   lidar_counts_.lines += static_cast<long>(lines_.size());
 }
 
+namespace {
+// The dwell at an intermediate goal lasts on while we get this much closer within a third of it, m,
+constexpr double kDwellCloser_m = 0.1;
+// and at most this many times as long.
+constexpr double kDwellMaxFactor = 3.0;
+}  // namespace
+
 bool Onboard::dwelt(double t_s) const {
   const double in_s = t_s - goal_entered_t_s_, dwell = config_.goal_dwell_s;
-  return in_s + 1e-9 >= dwell && (t_s - goal_closer_t_s_ + 1e-9 >= dwell / 3.0 || in_s + 1e-9 >= 3.0 * dwell);
+  return in_s + 1e-9 >= dwell &&
+         (t_s - goal_closer_t_s_ + 1e-9 >= dwell / 3.0 || in_s + 1e-9 >= kDwellMaxFactor * dwell);
 }
 
 void Onboard::run_model(const SensorFrame& frame) {
@@ -296,11 +304,11 @@ void Onboard::run_model(const SensorFrame& frame) {
       if (goal_entered_t_s_ < 0.0) {
         goal_entered_t_s_ = goal_closer_t_s_ = frame.t_s;
         goal_closest_m_ = dist;
-      } else if (dist < goal_closest_m_ - 0.1) {
+      } else if (dist < goal_closest_m_ - kDwellCloser_m) {
         goal_closest_m_ = dist;
         goal_closer_t_s_ = frame.t_s;
       }
-      if (goal_index_ + 1 == static_cast<int>(goals.size())) {
+      if (last) {
         final_reached_ = true;
       } else if (dwelt(frame.t_s)) {
         ++goal_index_;
