@@ -40,6 +40,9 @@ if(EXISTS /usr/bin/python3)
            $<TARGET_FILE:uvswarm>)
   set_tests_properties(tools.report_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # tools/min_distance_by_phase.py (docs/flight.md: wall_6's minima in flight and at touch-down).
+  add_test(NAME tools.min_distance_by_phase
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/min_distance_by_phase_test.py)
 endif()
 
 # The replay viewer in a browser (not GoogleTest: a Node.js script).
