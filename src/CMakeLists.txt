@@ -52,6 +52,7 @@ target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_l
 
 add_library(uvswarm_sim
   uvswarm/sim/scenario_yaml.cpp
+  uvswarm/sim/family.cpp
   uvswarm/sim/grid.cpp
   uvswarm/sim/metrics.cpp
   uvswarm/sim/perception.cpp

@@ -14,12 +14,16 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "figure_data.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "view.hpp"
+#include "uvswarm/sim/family.hpp"
 #include "uvswarm/sim/lidar_eval.hpp"
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -275,6 +279,160 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   return kExitOk;
 }
 
+// `campaign`: N scenarios drawn from a family file, each run once (sim/family.hpp). Writes
+// DIR/campaign.csv, DIR/draws/NNN.yaml and DIR/runs/NNN/ for the 3 draws with the smallest
+// minimum distance.
+constexpr int kMaxDrawAttempts = 50;
+constexpr std::size_t kKeptRuns = 3;
+
+int cmd_campaign(const std::string& family_path, std::string out, int n_draws, std::uint64_t seed,
+                 const std::vector<std::string>& sets, bool quiet, int jobs) {
+  sim::Family family = sim::load_family(family_path);
+  // Every draw is built and validated before anything runs; a draw that cannot be built is redrawn.
+  struct Job {
+    sim::Draw draw;
+    int attempts = 0;
+  };
+  std::vector<Job> jobs_list;
+  std::map<std::string, int> redraw_reasons;
+  int redraws = 0;
+  for (int k = 0; k < n_draws; ++k) {
+    for (int attempt = 0;; ++attempt) {
+      std::string why;
+      try {
+        jobs_list.push_back({sim::draw_scenario(family, seed, k, attempt, sets), attempt + 1});
+        break;
+      } catch (const sim::PlacementError&) {
+        why = "the start region cannot hold the swarm";
+      } catch (const sim::DrawFailure& e) {
+        why = e.what();
+      }
+      ++redraws;
+      ++redraw_reasons[why];
+      if (attempt + 1 >= kMaxDrawAttempts)
+        throw world::InputError(family.file + ":1:1: draw " + std::to_string(k) + " could not be built in " +
+                                std::to_string(kMaxDrawAttempts) + " attempts (the last: " + why +
+                                "): widen the family's ranges");
+    }
+  }
+  if (out.empty()) out = "results/campaign-" + family.name;
+  StagedDir dir(out);
+  std::filesystem::create_directories(dir.path() + "/draws");
+  char name[24];
+  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
+    std::snprintf(name, sizeof name, "%03zu", k);
+    write_text(dir.path() + "/draws/" + name + ".yaml", jobs_list[k].draw.yaml);
+  }
+
+  std::vector<nlohmann::ordered_json> results(jobs_list.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  ProgressBar bar("campaign", quiet);
+  std::mutex bar_mutex;
+  const auto run_parallel = [&](const std::vector<std::size_t>& which, const auto& body) {
+    next = 0;
+    const auto worker = [&] {
+      for (std::size_t w; !g_interrupted && (w = next++) < which.size();) body(which[w]);
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(which.size()))); ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    if (g_interrupted) throw Interrupted{};
+  };
+  std::vector<std::size_t> all(jobs_list.size());
+  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+  run_parallel(all, [&](std::size_t k) {
+    results[k] = simulate(jobs_list[k].draw.scenario, 1, nullptr);
+    const std::size_t d = ++done;
+    std::lock_guard<std::mutex> lock(bar_mutex);
+    bar.update(static_cast<double>(d) / static_cast<double>(jobs_list.size() + kKeptRuns),
+               std::to_string(d) + "/" + std::to_string(jobs_list.size()) + " draws");
+  });
+
+  // The closest draws again, recorded (runs are deterministic: the same summary comes out).
+  const auto min_distance = [&](std::size_t k) {
+    const auto& v = results[k]["min_uav_distance_m"];
+    return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
+  };
+  std::vector<std::size_t> order = all;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return min_distance(a) < min_distance(b); });
+  order.resize(std::min(kKeptRuns, order.size()));
+  run_parallel(order, [&](std::size_t k) {
+    char run_name[24];
+    std::snprintf(run_name, sizeof run_name, "%03zu", k);
+    const std::string run_dir = dir.path() + "/runs/" + run_name;
+    std::filesystem::create_directories(run_dir);
+    const sim::Scenario& sc = jobs_list[k].draw.scenario;
+    sim::CsvRecorder recorder(run_dir, sc);
+    auto summary = simulate(sc, 1, &recorder);
+    recorder.close();
+    write_text(run_dir + "/summary.json", summary.dump(2) + "\n");
+    write_text(run_dir + "/world.json", sim::world_json(sc).dump(1) + "\n");
+    std::lock_guard<std::mutex> lock(bar_mutex);
+    const std::size_t d = ++done;
+    bar.update(static_cast<double>(d) / static_cast<double>(jobs_list.size() + order.size()),
+               "recording the closest draws");
+  });
+  bar.finish();
+
+  // campaign.csv: draw, attempts, seed, the drawn values, then every summary field (seed aside).
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::pair<std::string, nlohmann::ordered_json>>> flat(results.size());
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    sim::flatten_json(results[k], "", flat[k]);
+    std::erase_if(flat[k], [](const auto& kv) { return kv.first == "seed"; });
+    for (const auto& [key, v] : flat[k])
+      if (std::find(columns.begin(), columns.end(), key) == columns.end()) columns.push_back(key);
+  }
+  std::string csv = "draw,attempts,seed";
+  for (const auto& [key, v] : jobs_list.front().draw.values) csv += ",draw." + key;
+  for (const auto& c : columns) csv += "," + c;
+  csv += "\n";
+  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
+    const sim::Draw& d = jobs_list[k].draw;
+    csv += std::to_string(k) + "," + std::to_string(jobs_list[k].attempts) + "," + std::to_string(d.scenario.seed);
+    for (const auto& [key, v] : d.values) csv += "," + sim::format_drawn(v);
+    for (const auto& c : columns) {
+      const auto it = std::find_if(flat[k].begin(), flat[k].end(), [&](const auto& kv) { return kv.first == c; });
+      csv += "," + (it == flat[k].end() ? std::string() : csv_cell(it->second));
+    }
+    csv += "\n";
+  }
+  write_text(dir.path() + "/campaign.csv", csv);
+  dir.commit();
+
+  if (!quiet) {
+    int contacts_uav = 0, contacts_obs = 0, draws_with_contact = 0, all_goals = 0, above_15 = 0, above_10 = 0;
+    std::vector<double> mins;
+    for (const auto& r : results) {
+      const int cu = r["collisions"]["uav_uav"].get<int>(), co = r["collisions"]["uav_obstacle"].get<int>();
+      contacts_uav += cu, contacts_obs += co;
+      draws_with_contact += (cu + co) > 0;
+      all_goals += r["goal_reached_fraction"].get<double>() >= 1.0;
+      const double d = r["min_uav_distance_m"].is_null() ? std::numeric_limits<double>::infinity()
+                                                         : r["min_uav_distance_m"].get<double>();
+      mins.push_back(d);
+      above_15 += d >= 1.5, above_10 += d >= 1.0;
+    }
+    std::sort(mins.begin(), mins.end());
+    const auto pct = [&](double q) { return mins[static_cast<std::size_t>(std::floor(q * (mins.size() - 1)))]; };
+    const auto n = static_cast<double>(results.size());
+    std::printf("%s: %zu draws (%d redrawn", family.name.c_str(), results.size(), redraws);
+    for (const auto& [why, c] : redraw_reasons) std::printf("; %d: %s", c, why.c_str());
+    std::printf(") -> %s/campaign.csv\n", out.c_str());
+    std::printf("  contacts: %d UAV-UAV, %d UAV-obstacle (%d draws with a contact)\n", contacts_uav, contacts_obs,
+                draws_with_contact);
+    std::printf("  min UAV distance: lowest %.2f m, 5th percentile %.2f m, median %.2f m; >= 1.5 m in %.0f %%, "
+                ">= 1.0 m in %.0f %% of the draws\n",
+                mins.front(), pct(0.05), pct(0.5), 100.0 * above_15 / n, 100.0 * above_10 / n);
+    std::printf("  every goal reached in %.0f %% of the draws\n", 100.0 * all_goals / n);
+    std::printf("  closest draws, recorded:");
+    for (std::size_t k : order) std::printf(" %s/runs/%03zu (%.2f m)", out.c_str(), k, min_distance(k));
+    std::printf("\n  replay one: uvswarm view %s/runs/%03zu   rerun one: uvswarm run %s/draws/%03zu.yaml\n",
+                out.c_str(), order.front(), out.c_str(), order.front());
+  }
+  return kExitOk;
+}
+
 // Reads an image file as 8-bit grayscale; InputError "PATH:1:1: cannot read the image" otherwise.
 cv::Mat read_gray(const std::string& path) {
   cv::Mat img;
@@ -427,6 +585,7 @@ int main(int argc, char** argv) {
       "  uvswarm run scenarios/open_4.yaml --seed 3 --set perception.neighbors.model=noisy \\\n"
       "      --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05\n"
       "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
+      "  uvswarm campaign scenarios/families/forest.yaml --draws 40 --out results/campaign-forest\n"
       "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
       "  uvswarm uvdar-eval --out results/uvdar_eval --seed 1\n"
       "  uvswarm lidar-eval --out results/lidar_eval --seed 1\n"
@@ -459,6 +618,23 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", out, "Output directory (default: results/sweep-<scenario name>)");
   sweep->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
   sweep->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+
+  std::string family_path, campaign_seed = "1";
+  int draws = 40;
+  auto* campaign = app.add_subcommand("campaign", "Draw N scenarios from a family file (ranges instead of values), run "
+                                                  "each; write DIR/campaign.csv and DIR/draws/NNN.yaml.");
+  campaign->add_option("family", family_path, "Family YAML file (see scenarios/families/ and docs/scenarios.md)")->required();
+  campaign->add_option("--draws", draws, "How many scenarios to draw (default 40)")->check(CLI::Range(1, 100000));
+  campaign->add_option("--seed", campaign_seed, "Seed of the draws (default 1): the same seed draws the same scenarios");
+  campaign->add_option("--set", sets, "Override a scenario key of every draw, e.g. --set flight.model=kinematic (repeatable)");
+  campaign->add_option("--out", out, "Output directory (default: results/campaign-<family name>); replaced whole on success");
+  campaign->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
+  campaign->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  campaign->footer("\nWrites campaign.csv (one row per draw: draw, attempts, seed, the drawn values as draw.*, then every\n"
+                   "summary field), draws/NNN.yaml (each drawn scenario, runnable with `uvswarm run`) and runs/NNN/\n"
+                   "(the full run directories of the 3 draws with the smallest minimum distance, for `uvswarm view`).\n"
+                   "A draw that cannot be built (its start region cannot hold the swarm, ...) is drawn again and\n"
+                   "counted. A bad family file: exit 2 with one line file:line:col: message, no directory written.");
 
   std::vector<std::string> images;
   std::string mask_path;
@@ -529,6 +705,11 @@ int main(int argc, char** argv) {
         seed = seeds.front();
       }
       return cmd_run(scenario, out, seed, sets, quiet, threads);
+    }
+    if (*campaign) {
+      const auto seeds = parse_seeds(campaign_seed);
+      if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + campaign_seed + ": give one seed");
+      return cmd_campaign(family_path, out, draws, seeds.front(), sets, quiet, jobs);
     }
     if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
     if (*view_options.command) return view::cmd_view(view_options.dir, view_options.port, g_interrupted);

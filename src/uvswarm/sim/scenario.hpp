@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "uvswarm/uvdar/led_layout.hpp"
 #include "uvswarm/uvdar/ranging.hpp"
 #include "uvswarm/world/world.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
 
 namespace uvswarm::sim {
 
@@ -152,10 +154,22 @@ struct Scenario {
   std::vector<std::string> warnings;  ///< Settings that were accepted but have no effect (printed by the CLI).
 };
 
+/// The start region cannot hold the swarm at its spacing: an InputError that depends on the drawn
+/// values of a scenario family, so a campaign draws again (sim/family.hpp).
+class PlacementError : public world::InputError {
+ public:
+  using world::InputError::InputError;
+};
+
 /// Loads and validates a scenario: `overrides` are "dotted.key=value" strings applied before
 /// validation; `seed` (if given) replaces the file's. Generates the forest and places the start
 /// positions (deterministic from the seed). Throws world::InputError naming the place.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
+                       std::optional<std::uint64_t> seed = std::nullopt);
+
+/// The same from a YAML tree already in memory (overrides applied); `source` names the file its
+/// nodes' marks point into. A scenario family builds its draws this way (sim/family.hpp).
+Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::YamlSource> source,
                        std::optional<std::uint64_t> seed = std::nullopt);
 
 }  // namespace uvswarm::sim

@@ -343,11 +343,18 @@ std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed
       if ((horizontal ? (p - q).head<2>().squaredNorm() : (p - q).squaredNorm()) < spacing2) { ok = false; break; }
     if (ok) out.push_back(p);
   }
-  if (static_cast<int>(out.size()) < count)
-    swarm_reader.fail("start", "the start region holds only " + std::to_string(out.size()) + " of " +
-                                   std::to_string(count) + " UAVs at min_spacing " +
-                                   std::to_string(st.min_spacing_m) + " m" + (horizontal ? " (horizontally: flight 'full' takes off from the ground)" : "") +
-                                   ": enlarge 'swarm.start.radii'");
+  if (static_cast<int>(out.size()) < count) {
+    // A PlacementError: it depends on the drawn region, so a campaign draws again.
+    try {
+      swarm_reader.fail("start", "the start region holds only " + std::to_string(out.size()) + " of " +
+                                     std::to_string(count) + " UAVs at min_spacing " +
+                                     std::to_string(st.min_spacing_m) + " m" +
+                                     (horizontal ? " (horizontally: flight 'full' takes off from the ground)" : "") +
+                                     ": enlarge 'swarm.start.radii'");
+    } catch (const world::InputError& e) {
+      throw PlacementError(e.what());
+    }
+  }
   return out;
 }
 
@@ -359,10 +366,14 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   auto source = std::make_shared<world::YamlSource>();
   source->file = path;
   for (const std::string& o : overrides) world::apply_override(root, o, *source);
+  return load_scenario(root, source, seed);
+}
 
+Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::YamlSource> source,
+                       std::optional<std::uint64_t> seed) {
   MapReader r(root, "", source);
   Scenario s;
-  s.file = path;
+  s.file = source->file;
   s.name = r.text("name", "");
   if (s.name.empty()) r.fail("", "the scenario needs a 'name'");
   s.duration_s = r.number("duration", s.duration_s, 0.0, 1e7, kExclusive);

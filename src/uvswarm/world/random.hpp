@@ -20,6 +20,7 @@ enum RngStream : std::uint64_t {
   kStreamFlightGnss = 9,   ///< ... the GNSS bias and white noise.
   kStreamFlightRange = 10, ///< ... the range finder's noise and outliers.
   kStreamFlightAhrs = 11,  ///< ... the AHRS attitude error.
+  kStreamFamilyDraw = 12,  ///< A campaign's draws from a scenario family (agent = the draw's index).
 };
 
 /// splitmix64 finalizer: a bijective 64-bit mix.

@@ -237,6 +237,31 @@ std::vector<geometry::Vec3> MapReader::vec3_list(const std::string& key) {
   return out;
 }
 
+MapReader::Range MapReader::range(const std::string& key, Range fallback, double min, double max, bool min_exclusive,
+                                  bool integer) {
+  const YAML::Node n = get(key);
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  const std::string what = "'" + dotted(key) + "'";
+  const std::string bounds = (min_exclusive ? "(" : "[") + format_number(min) + ", " + format_number(max) + "]";
+  const auto check = [&](const YAML::Node& item) {
+    const double v = to_number(item, key);
+    if ((min_exclusive ? v <= min : v < min) || v > max)
+      throw InputError(where(item, dotted(key)) + ": " + what + " must be in " + bounds + ", got " + format_number(v));
+    if (integer && v != std::floor(v))
+      throw InputError(where(item, dotted(key)) + ": " + what + " must be a whole number, got " + format_number(v));
+    return v;
+  };
+  if (n.IsScalar()) {
+    const double v = check(n);
+    return {v, v};
+  }
+  if (!n.IsSequence() || n.size() != 2) fail(key, what + " must be a number or a range [min, max]");
+  const Range r{check(n[0]), check(n[1])};
+  if (r.lo > r.hi)
+    fail(key, what + ": the range's min " + format_number(r.lo) + " is larger than its max " + format_number(r.hi));
+  return r;
+}
+
 std::optional<MapReader> MapReader::map(const std::string& key) {
   const YAML::Node n = get(key);
   if (!n.IsDefined() || n.IsNull()) return std::nullopt;

@@ -65,6 +65,12 @@ class MapReader {
   /// A list of [x, y, z] triples.
   std::vector<geometry::Vec3> vec3_list(const std::string& key);
 
+  /// A value that is one number (lo = hi) or a range [lo, hi] with lo <= hi, both within
+  /// [min, max] (min excluded when `min_exclusive`); whole numbers only when `integer`.
+  struct Range { double lo = 0.0, hi = 0.0; };
+  Range range(const std::string& key, Range fallback, double min, double max, bool min_exclusive = false,
+              bool integer = false);
+
   /// A nested map (must be present when `required`; an empty reader otherwise).
   std::optional<MapReader> map(const std::string& key);
   /// Items of a list of maps.
