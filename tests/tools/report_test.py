@@ -26,7 +26,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 FIGURES = ["fig6_particles.png", "fig7a_narrow_passage.png", "fig7b_wall.png", "fig8a_forest9_views.png",
            "fig8bcd_forest9_distances.png", "fig9c_forest3_lattice.png", "fig9d_forest3_distances.png",
            "fig10b_open4_distances.png", "fig11_sigma.png", "fig12_uvdar_errors.png", "fig13_ground_camera.png",
-           "fig2_4_uv_frame.png"]
+           "fig2_4_uv_frame.png", "fig_campaign.png"]
 
 failures = []
 
@@ -133,6 +133,13 @@ def main():
               "fig11 sigma_r = 0 point differs from sweep.csv")
         check(abs(res["fig11"]["sigma_r"]["min_uav_distance_m"][0] - sum(mins) / len(mins)) < 1e-9,
               "results.json fig11 differs from sweep.csv")
+        # The campaign figure's numbers, from each family's campaign.csv.
+        for family in ("forest", "gap", "wall", "pillars", "open"):
+            with open(os.path.join(work, "campaign_" + family, "campaign.csv")) as fh:
+                rows = list(csv.DictReader(fh))
+            check(len(rows) == res["campaigns"][family]["draws"], "campaign %s: draws differ from campaign.csv" % family)
+            check(abs(min(float(r["min_uav_distance_m"]) for r in rows) - res["campaigns"][family]["min_m"]) < 1e-9,
+                  "campaign %s: lowest minimum differs from campaign.csv" % family)
         print("report quick run: %.1f s wall" % res["wall_s"])
     if failures:
         print("%d check(s) failed" % len(failures))

@@ -54,6 +54,14 @@ FULL = ["perception.neighbors.model=uvdar", "perception.obstacles.model=lidar", 
 # "simulated dynamics, control and state estimation disturbances") and known obstacles: the laser would
 # double the cost of each of the 240 runs (~4 s instead of ~2 s for forest_9) and is not what the figure is about.
 SIGMA_LEVELS = ["perception.neighbors.model=noisy", "perception.obstacles.model=known", "flight.model=full"]
+# The campaign figure: draws of every family (scenarios/families/), with noisy neighbors (the issue's
+# sigma_r 0.3 m, sigma_azimuth 0.05 rad), known obstacles and full flight: a draw of the complete system
+# costs 1-2 min of one core (14 UAVs), which `make figures` cannot afford for 60 draws.
+CAMPAIGN_FAMILIES = [("forest", "density", "trunks/m²"), ("gap", "gap_width", "m"), ("wall", "wall_angle", "rad"),
+                     ("pillars", "pillar_radius", "m"), ("open", "goals", "goals")]
+CAMPAIGN_LEVELS = ["perception.neighbors.model=noisy", "perception.neighbors.sigma_r=0.3",
+                   "perception.neighbors.sigma_azimuth=0.05", "perception.obstacles.model=known", "flight.model=full"]
+CAMPAIGN_DRAWS = 12
 SIGMA_R = [0.0, 0.5, 1.0, 2.0, 3.0, 4.0]
 SIGMA_AZ = [0.0, 0.04, 0.1, 0.16, 0.22, 0.28]
 SIGMA_SEEDS = "1..20"
@@ -779,6 +787,41 @@ def fig_uvframe(d, path):
 # RESULTS.md
 
 
+def fig_campaign(camp, path):
+    """Minimum inter-UAV distance per draw against the family's main drawn parameter (top) and the swarm
+    size (bottom); red crosses: a contact, hollow: a goal missed."""
+    fig, axes = plt.subplots(2, len(camp), figsize=(3.3 * len(camp), 6.2), squeeze=False)
+    stats = {}
+    for col, (family, key, unit, rows) in enumerate(camp):
+        d = [float(r["min_uav_distance_m"]) if r["min_uav_distance_m"] else float("nan") for r in rows]
+        contact = [int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) > 0 for r in rows]
+        goals = [float(r["goal_reached_fraction"]) >= 1.0 for r in rows]
+        for row, (k, u) in enumerate([(key, unit), ("count", "UAVs")]):
+            ax = axes[row][col]
+            x = [float(r["draw." + k]) for r in rows]
+            for xi, di, c, g in zip(x, d, contact, goals):
+                if c:
+                    ax.plot(xi, di, "x", color="#bc2a00", ms=8, mew=2)
+                else:
+                    ax.plot(xi, di, "o", color="#38337f", mfc="#38337f" if g else "none", ms=6)
+            ax.axhline(1.5, color="0.4", ls="--", lw=0.8)
+            ax.axhline(1.0, color="#bc2a00", ls=":", lw=0.8)
+            ax.set_xlabel("%s (%s)" % (k, u))
+            if col == 0:
+                ax.set_ylabel("min UAV distance (m)")
+            if row == 0:
+                ax.set_title("%s: %d draws" % (family, len(rows)))
+            ax.set_ylim(0, max(4.0, max([v for v in d if v == v] + [0]) * 1.05))
+            ax.grid(alpha=0.3)
+        stats[family] = {"draws": len(rows), "contacts": sum(contact), "all_goals": sum(goals),
+                         "min_m": min(d), "below_1_5": sum(1 for v in d if v < 1.5)}
+    fig.suptitle("Campaigns: minimum distance per draw (filled: every goal reached; hollow: a goal missed; "
+                 "x: a contact; dashed 1.5 m, dotted 1.0 m)", fontsize=9)
+    fig.tight_layout()
+    save(fig, path)
+    return stats
+
+
 def diff_sentence(ours, paper, unit, cause_lower, cause_higher, tol=0.05):
     if ours is None or not np.isfinite(ours):
         return "We have no value: the run produced none."
@@ -937,9 +980,17 @@ def main():
     uv_argv = ["figure-data", "uvframe", scen("open_4"), "--time", "6" if quick else "30", "--out", uv_out,
                "--quiet"] + sets(FULL)
     tasks.append(Task("figure-data uvframe", uv_argv, uv_out, 2))
+    camp_tasks = []
+    for family, key, unit in CAMPAIGN_FAMILIES:
+        out = os.path.join(work, "campaign_" + family)
+        argv = ["campaign", os.path.join(ROOT, "scenarios", "families", family + ".yaml"), "--draws",
+                "2" if quick else str(CAMPAIGN_DRAWS), "--seed", "1", "--jobs", "1", "--out", out, "--quiet"] + \
+            sets(CAMPAIGN_LEVELS + (["duration=15"] if quick else []))
+        tasks.append(Task("campaign " + family, argv, out, 1 if quick else 2.5 * (CAMPAIGN_DRAWS + 3)))
+        camp_tasks.append((family, key, unit, out, argv))
     rel = lambda argv: "uvswarm " + " ".join(argv).replace(ROOT + "/", "").replace(work, "$WORK")  # noqa: E731
 
-    n_fig = 10
+    n_fig = 11
     progress = Progress(sum(t.weight for t in tasks) + n_fig)
     runner = Runner(binary, args.jobs, progress)
     try:
@@ -1042,6 +1093,20 @@ def main():
                                 "centres are projected with the true position and yaw (the UV sensor renders every "
                                 "UAV level, as `sim::UvTruth` carries no attitude)." % (uvj["camera_name"], uvj["agent"] + 1,
                                                                            uvj["t_s"])})
+
+        camp = [(f, k, u, read_sweep(os.path.join(out, "campaign.csv"))) for f, k, u, out, _ in camp_tasks]
+        camp_stats = fig_campaign(camp, os.path.join(stage, "fig_campaign.png"))
+        progress.finish("campaign figure", 1)
+        figures.append({"title": "Campaigns: scenarios drawn from the families",
+                        "images": ["fig_campaign.png"], "commands": [rel(a_) for *_, a_ in camp_tasks],
+                        "text": "Each point is one draw of `scenarios/families/<family>.yaml` (docs/scenarios.md, "
+                                "\"Scenario families and campaigns\"), at noisy neighbors (σ_r 0.3 m, σ_ψ 0.05 rad), "
+                                "known obstacles and full flight: a draw at the complete system costs 1–2 min of "
+                                "one core, too much for this command. Per family (draws, contacts, draws with every "
+                                "goal, lowest minimum, draws below 1.5 m): %s." % "; ".join(
+                                    "%s %d, %d, %d, %s m, %d" % (f, st["draws"], st["contacts"], st["all_goals"],
+                                                                  f2(st["min_m"]), st["below_1_5"])
+                                    for f, st in camp_stats.items())})
 
         # ---- the table
         f3 = S["forest_3"]
@@ -1160,7 +1225,7 @@ def main():
             json.dump({"table": [list(r) for r in table], "fig11": f11, "fig12": f12,
                        "fig13": {k: f13[k] for k in ["track_rmse_3d_m", "track_median_3d_m", "fix_rmse_3d_m",
                                                      "tracked_fraction"]},
-                       "forest3_min_m": f3_min, "open4_min_uav_m": o4["min_uav_distance_m"],
+                       "forest3_min_m": f3_min, "open4_min_uav_m": o4["min_uav_distance_m"], "campaigns": camp_stats,
                        "runs_wall_s": runs_wall, "wall_s": wall_s, "quick": quick,
                        "task_wall_s": {t.name: t.wall_s for t in tasks}}, f, indent=1)
         progress.finish("RESULTS.md", 0)
