@@ -43,6 +43,9 @@ if(EXISTS /usr/bin/python3)
   # tools/min_distance_by_phase.py (docs/flight.md: wall_6's minima in flight and at touch-down).
   add_test(NAME tools.min_distance_by_phase
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/min_distance_by_phase_test.py)
+  # tools/neighbor_errors.py (docs/uvdar.md: the per-neighbor error and ID confusion in the loop).
+  add_test(NAME tools.neighbor_errors
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/neighbor_errors_test.py)
 endif()
 
 # The replay viewer in a browser (not GoogleTest: a Node.js script).
