@@ -154,6 +154,8 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
   j["deviation_energy"] = r.deviation_energy;
   j["lattice_spacing_m"] = r.lattice_spacing_m;
   j["settled_spacing_m"] = r.settled_spacing_m;
+  j["smoothness"] = {{"mean_horizontal_accel_mps2", r.mean_horizontal_accel_mps2 ? json(*r.mean_horizontal_accel_mps2) : json(nullptr)},
+                     {"path_ratio", r.path_ratio ? json(*r.path_ratio) : json(nullptr)}};
   j["perception"] = {{"neighbors", to_string(s.neighbors.model)}, {"obstacles", to_string(s.obstacles.model)}};
   j["flight"] = to_string(s.flight.model);
   // The one invariant (DESIGN §2) holds unless a scenario turned on the supervisor's radio.

@@ -13,6 +13,8 @@ namespace {
 
 constexpr double kCloseRange_m = 3.0;  // Pairs nearer than this are checked every tick.
 constexpr int kMinParallelAgents = 32;  // Below this, a tick runs on the caller's thread.
+constexpr double kAirborne_m = 0.1;     // Full flight: above this height (truth) a UAV flies; at rest it sits at 0.
+constexpr double kMinProgress_m = 1.0;  // Less progress toward the goals than this leaves the path ratio undefined.
 
 long period_ticks(double rate_hz, double dt_s) {
   return std::max(1L, std::lround(1.0 / (rate_hz * dt_s)));
@@ -66,6 +68,12 @@ Simulator::Simulator(const Scenario& sc, int threads)
   goals_reached_.assign(n, 0);
   in_obstacle_contact_.assign(n, 0);
   nonfinite_.assign(n, 0);
+  smoothness_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    Smoothness& m = smoothness_[i];
+    m.p_prev_W = m.leg_start_W = state_.p_W[i];
+    m.v_prev_W = state_.v_W[i];
+  }
   lattice_spacing_m_ = sc.output.lattice_spacing_m > 0.0 ? sc.output.lattice_spacing_m
                                                          : swarm::pair_equilibrium_spacing_m(sc.swarm.agent.model);
   if (sc.neighbors.model == NeighborModel::kUvdar || sc.neighbors.model == NeighborModel::kUvdarPoints) {
@@ -223,6 +231,32 @@ void Simulator::check_contacts() {
   }
 }
 
+void Simulator::track_smoothness() {
+  const auto& goals = sc_.swarm.goals_W;
+  const int n_goals = static_cast<int>(goals.size());
+  for (std::size_t i = 0; i < smoothness_.size(); ++i) {
+    Smoothness& m = smoothness_[i];
+    const Vec3& p = state_.p_W[i];
+    const Vec3& v = state_.v_W[i];
+    // Horizontal acceleration, on ticks flown throughout (kinematic flight never rests on the ground).
+    if (!flight_ || (m.p_prev_W.z() > kAirborne_m && p.z() > kAirborne_m)) {
+      m.accel_integral_mps += (v - m.v_prev_W).head<2>().norm();
+      m.airborne_s += sc_.dt_s;
+    }
+    // Path and progress until the final goal; a leg ends where its goal was reached.
+    if (m.legs_closed < n_goals) {
+      m.path_m += (p - m.p_prev_W).head<2>().norm();
+      for (; m.legs_closed < goals_reached_[i]; ++m.legs_closed) {
+        const auto g = goals[static_cast<std::size_t>(m.legs_closed)].head<2>();
+        m.progress_m += (m.leg_start_W.head<2>() - g).norm() - (p.head<2>() - g).norm();
+        m.leg_start_W = p;
+      }
+    }
+    m.p_prev_W = p;
+    m.v_prev_W = v;
+  }
+}
+
 void Simulator::relay_radio() {
   // In agent order (deterministic whatever the thread count); delivered at the next tick.
   radio_outbox_.clear();
@@ -254,6 +288,7 @@ void Simulator::step(RunObserver* sample) {
   ++state_.tick;
   state_.t_s = static_cast<double>(state_.tick) * sc_.dt_s;
   check_contacts();
+  track_smoothness();
 }
 
 double Simulator::goal_reached_fraction() const {
@@ -328,6 +363,29 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.settled_spacing_m = settled_samples ? settled_sum / settled_samples : 0.0;
   summary_.goal_reached_fraction = goal_reached_fraction();
   for (int c : nonfinite_) summary_.numerical_warnings += c;
+  // Smoothness: per UAV, then the mean over the UAVs where it is defined; an open leg ends here.
+  double accel_sum = 0.0, ratio_sum = 0.0;
+  int accel_uavs = 0, ratio_uavs = 0;
+  for (std::size_t i = 0; i < smoothness_.size(); ++i) {
+    const Smoothness& m = smoothness_[i];
+    if (m.airborne_s > 0.0) {
+      accel_sum += m.accel_integral_mps / m.airborne_s;
+      ++accel_uavs;
+    }
+    double progress_m = m.progress_m;
+    if (m.legs_closed < static_cast<int>(n_goals)) {
+      const auto g = sc_.swarm.goals_W[static_cast<std::size_t>(m.legs_closed)].head<2>();
+      progress_m += (m.leg_start_W.head<2>() - g).norm() - (state_.p_W[i].head<2>() - g).norm();
+    }
+    if (n_goals > 0 && progress_m >= kMinProgress_m) {
+      ratio_sum += m.path_m / progress_m;
+      ++ratio_uavs;
+    }
+  }
+  summary_.mean_horizontal_accel_mps2.reset();
+  summary_.path_ratio.reset();
+  if (accel_uavs > 0) summary_.mean_horizontal_accel_mps2 = accel_sum / accel_uavs;
+  if (ratio_uavs > 0) summary_.path_ratio = ratio_sum / ratio_uavs;
   if (uv_) {
     const auto c = uv_->counts();
     summary_.uv_frames = c.frames;

@@ -75,6 +75,8 @@ struct RunSummary {
   double deviation_energy = 0.0;     ///< Time average of the deviation energy.
   double lattice_spacing_m = 0.0;    ///< d used by the deviation energy, m.
   double settled_spacing_m = 0.0;    ///< Measured spacing: mean nearest-neighbor distance over the last 20 % of the run, m.
+  std::optional<double> mean_horizontal_accel_mps2;  ///< Mean over UAVs of ∫|Δv_xy/dt| dt / airborne time (truth, per tick), m/s² (null: none airborne).
+  std::optional<double> path_ratio;  ///< Mean over UAVs of horizontal path length / progress toward the goals, to the final goal or the end; 1: straight (null: no goals, or no UAV with >= 1 m of progress).
   double sim_time_s = 0.0;
   int numerical_warnings = 0;        ///< Non-finite commands replaced by hover (agent-ticks).
   long uv_frames = 0;                ///< UV camera frames taken (uvdar levels; all agents and cameras).
@@ -129,6 +131,7 @@ class Simulator {
   void sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick);
   void fly(int begin, int end);
   void check_contacts();
+  void track_smoothness();  // After check_contacts: this tick's goal progress closes the legs.
   MetricsRow compute_metrics(bool costly);
   double goal_reached_fraction() const;  // (UAV, goal) pairs reached so far / all pairs (1 without goals).
 
@@ -163,6 +166,17 @@ class Simulator {
   std::vector<char> in_obstacle_contact_;
   std::vector<std::uint64_t> uav_contacts_, uav_contacts_next_;  // Sorted pair keys in contact.
   std::vector<int> nonfinite_;             // Per agent: non-finite commands replaced.
+  // Per agent, from the truth: the summary's smoothness (RunSummary::mean_horizontal_accel_mps2, path_ratio).
+  struct Smoothness {
+    Vec3 p_prev_W, v_prev_W;        // The truth one tick earlier, m, m/s.
+    double accel_integral_mps = 0;  // ∫|a_h| dt over the airborne ticks, m/s.
+    double airborne_s = 0;          // Their duration, s.
+    double path_m = 0;              // Horizontal path length until the final goal, m.
+    double progress_m = 0;          // Horizontal progress toward the goals over the closed legs, m.
+    Vec3 leg_start_W;               // Where the open leg (goal `legs_closed`) began, m.
+    int legs_closed = 0;            // Legs ended by reaching their goal.
+  };
+  std::vector<Smoothness> smoothness_;
   RunSummary summary_;
   double lattice_spacing_m_;
 };
