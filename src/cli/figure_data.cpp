@@ -194,7 +194,10 @@ int fig13(const FigureDataOptions& opt) {
     }
     if ((f + 1) % fix_every != 0) continue;
     const auto& fixes = pipe.measure();
-    for (const auto& fx : fixes) filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s);
+    // As onboard (agent::Onboard): a one-marker fix is a bearing, one of >= 3 markers decisive.
+    for (const auto& fx : fixes)
+      filter.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3,
+                    fx.fix.markers == 1 ? fx.fix.p_B : Vec3::Zero());
     filter.prune(t);
     ++samples;
     const Vec3 truth = path.at(t);
