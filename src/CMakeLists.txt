@@ -28,10 +28,13 @@ target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
 
-# 2D laser: the scan type, the scanner model (used by sim only: it casts into plain geometry shapes)
-# and the obstacle extraction (used by agent). Geometry only: nothing here can reach the world.
-add_library(uvswarm_lidar uvswarm/lidar/scanner.cpp uvswarm/lidar/extraction.cpp)
+# 2D laser, onboard side: the scan type and the laser's attitude (scan.hpp) and the obstacle extraction
+# (used by agent). Geometry only: nothing here can reach the world.
+add_library(uvswarm_lidar uvswarm/lidar/scan.cpp uvswarm/lidar/extraction.cpp)
 target_link_libraries(uvswarm_lidar PUBLIC uvswarm_geometry)
+# Simulator side: the scanner model (it casts into plain geometry shapes the simulator hands it).
+add_library(uvswarm_lidar_sim uvswarm/lidar/scanner.cpp)
+target_link_libraries(uvswarm_lidar_sim PUBLIC uvswarm_lidar uvswarm_geometry)
 
 # Flight stack (issue 4): airframes, dynamics and sensor models (used by sim), the rate controller and
 # mixer, the SO(3) controller, the MPC tracker and its QP solver, the estimator (used onboard).
@@ -63,7 +66,7 @@ add_library(uvswarm_sim
   uvswarm/sim/lidar_sensor.cpp
   uvswarm/sim/lidar_eval.cpp
   uvswarm/sim/flight_sim.cpp)
-target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_lidar_sim uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
 add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp)

@@ -23,7 +23,7 @@ if(TARGET test_uvdar)
   target_include_directories(test_uvdar SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 uvswarm_module_tests(swarm uvswarm_swarm)
-uvswarm_module_tests(lidar uvswarm_lidar uvswarm_world)  # world: Rng for the scanner's noise
+uvswarm_module_tests(lidar uvswarm_lidar uvswarm_lidar_sim uvswarm_world)  # world: Rng for the scanner's noise
 uvswarm_module_tests(flight uvswarm_flight)
 uvswarm_module_tests(agent uvswarm_agent)
 uvswarm_module_tests(sim uvswarm_sim)

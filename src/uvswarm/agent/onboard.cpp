@@ -5,7 +5,7 @@
 #include <limits>
 
 #include "uvswarm/geometry/check.hpp"
-#include "uvswarm/lidar/scanner.hpp"
+#include "uvswarm/lidar/scan.hpp"  // tilt_of
 
 namespace uvswarm::agent {
 

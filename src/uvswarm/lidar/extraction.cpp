@@ -5,8 +5,6 @@
 #include <cmath>
 #include <limits>
 
-#include "uvswarm/lidar/scanner.hpp"
-
 namespace uvswarm::lidar {
 
 namespace {

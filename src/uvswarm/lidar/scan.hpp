@@ -1,5 +1,6 @@
 // One revolution of a 2D laser scanner (the RPLiDAR A3 of the paper's UAVs): what the laser driver
-// hands the onboard software. Shared by the scanner model (sim) and the extraction (agent).
+// hands the onboard software, and the laser's attitude in H (attitude_HL, tilt_of). Shared by the
+// scanner model (sim) and the extraction (agent).
 //
 // Frames: the laser frame L has its origin at the UAV's body origin and is the body frame B (the
 // scanner is mounted level on top: the scan plane is B's xy plane). Beam k points along
@@ -14,6 +15,8 @@
 
 #include <vector>
 
+#include "uvswarm/geometry/types.hpp"
+
 namespace uvswarm::lidar {
 
 struct LaserScan {
@@ -27,5 +30,16 @@ struct LaserScan {
   double pitch_rad = 0.0;            ///< Pitch of L relative to H at t_s, rad.
   std::vector<float> ranges_m;       ///< One range per beam, m (REP 117 specials, see above).
 };
+
+/// R_HL = Ry(pitch) Rx(roll): the laser's attitude in H.
+geometry::Mat3 attitude_HL(double roll_rad, double pitch_rad);
+
+/// The inverse of attitude_HL: roll and pitch of a rotation R_HL = Ry(pitch) Rx(roll) (a body's
+/// attitude in its heading frame: yaw-free), rad. Pitch in [-pi/2, pi/2].
+struct Tilt {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+};
+Tilt tilt_of(const geometry::Mat3& R_HL);
 
 }  // namespace uvswarm::lidar

@@ -1,7 +1,8 @@
 // The scanner model: a simulated 2D laser scan (RPLiDAR A3, REFERENCE §3) cast from a UAV's pose
 // into plain geometry: vertical cylinders (trunks), walls, the ground plane z = 0 and other UAVs'
-// bodies (short vertical cylinders). Used by the simulator only (it needs the truth); lives here,
-// beside the extraction, because it needs nothing but geometry (docs/lidar.md).
+// bodies (short vertical cylinders). Used by the simulator only (it needs the truth): target
+// uvswarm_lidar_sim, which the agent does not link; here, beside the extraction, because it needs
+// nothing but geometry (docs/lidar.md).
 //
 // A beam is a ray from the laser's origin o_W = p_W along d_W = R_WL (cos a, sin a, 0),
 // R_WL = Rz(yaw) Ry(pitch) Rx(roll). Every solid is a vertical prism: a 2D footprint (a disk or a
@@ -45,17 +46,6 @@ struct ScanPose {
   double roll_rad = 0.0;    ///< Roll of B relative to H, rad.
   double pitch_rad = 0.0;   ///< Pitch of B relative to H, rad.
 };
-
-/// R_HL = Ry(pitch) Rx(roll): the laser's attitude in H.
-Mat3 attitude_HL(double roll_rad, double pitch_rad);
-
-/// The inverse of attitude_HL: roll and pitch of a rotation R_HL = Ry(pitch) Rx(roll) (a body's
-/// attitude in its heading frame: yaw-free), rad. Pitch in [-pi/2, pi/2].
-struct Tilt {
-  double roll_rad = 0.0;
-  double pitch_rad = 0.0;
-};
-Tilt tilt_of(const Mat3& R_HL);
 
 /// Immutable scanner: parameters and the beams' cos/sin table. Shared by every agent and thread.
 class Scanner {
