@@ -9,9 +9,9 @@ target_link_libraries(uvswarm_geometry PUBLIC Eigen3::Eigen)
 add_library(uvswarm_world uvswarm/world/world.cpp uvswarm/world/yaml_reader.cpp)
 target_link_libraries(uvswarm_world PUBLIC uvswarm_geometry yaml-cpp)
 
-# UVDAR: emitter models (LED layouts, blink codes), the camera model and rig, the onboard pipeline
-# (detector, decoder, ranging, neighbor filter, pipeline) and the renderer (used by sim only).
-# world for InputError/MapReader (layout files) and Rng (renderer). No image library here.
+# UVDAR, onboard side: emitter models (LED layouts, blink codes), the camera model and rig, the
+# onboard pipeline (detector, decoder, ranging, neighbor filter, pipeline). world for
+# InputError/MapReader (layout files). No image library here.
 add_library(uvswarm_uvdar
   uvswarm/uvdar/camera_model.cpp
   uvswarm/uvdar/camera_rig.cpp
@@ -21,9 +21,11 @@ add_library(uvswarm_uvdar
   uvswarm/uvdar/decoder.cpp
   uvswarm/uvdar/ranging.cpp
   uvswarm/uvdar/neighbor_filter.cpp
-  uvswarm/uvdar/pipeline.cpp
-  uvswarm/uvdar/renderer.cpp)
+  uvswarm/uvdar/pipeline.cpp)
 target_link_libraries(uvswarm_uvdar PUBLIC uvswarm_geometry uvswarm_world)
+# Simulator side: the renderer (it draws the truth's blobs); world for Rng.
+add_library(uvswarm_uvdar_sim uvswarm/uvdar/renderer.cpp)
+target_link_libraries(uvswarm_uvdar_sim PUBLIC uvswarm_uvdar uvswarm_world)
 
 add_library(uvswarm_swarm uvswarm/swarm/params.cpp uvswarm/swarm/model.cpp)
 target_link_libraries(uvswarm_swarm PUBLIC uvswarm_geometry)
@@ -66,7 +68,7 @@ add_library(uvswarm_sim
   uvswarm/sim/lidar_sensor.cpp
   uvswarm/sim/lidar_eval.cpp
   uvswarm/sim/flight_sim.cpp)
-target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_lidar_sim uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_uvdar_sim uvswarm_lidar_sim uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
 add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp)

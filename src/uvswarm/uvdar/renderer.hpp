@@ -1,4 +1,5 @@
-// Image synthesis of one UV camera frame (used by sim/ only: it needs the truth).
+// Image synthesis of one UV camera frame (used by sim/ only: it needs the truth; target
+// uvswarm_uvdar_sim, which the agent does not link).
 //
 // The simulator decides what is visible (field of view, LED cone, occlusion by obstacles and bodies,
 // blink state during the exposure) and hands the renderer a list of blobs; the renderer turns them
