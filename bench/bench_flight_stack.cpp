@@ -10,7 +10,7 @@
 #include "uvswarm/flight/dynamics.hpp"
 #include "uvswarm/flight/estimator.hpp"
 #include "uvswarm/flight/mpc.hpp"
-#include "uvswarm/flight/sensors.hpp"
+#include "uvswarm/flight/sensor_models.hpp"
 #include "uvswarm/flight/so3_controller.hpp"
 #include "uvswarm/world/random.hpp"
 

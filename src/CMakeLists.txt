@@ -38,19 +38,21 @@ target_link_libraries(uvswarm_lidar PUBLIC uvswarm_geometry)
 add_library(uvswarm_lidar_sim uvswarm/lidar/scanner.cpp)
 target_link_libraries(uvswarm_lidar_sim PUBLIC uvswarm_lidar uvswarm_geometry)
 
-# Flight stack (issue 4): airframes, dynamics and sensor models (used by sim), the rate controller and
-# mixer, the SO(3) controller, the MPC tracker and its QP solver, the estimator (used onboard).
+# Flight stack (issue 4), onboard side: airframes, the rate controller and mixer, the SO(3)
+# controller, the MPC tracker and its QP solver, the estimator; the sensor samples (sensors.hpp,
+# header only). world: InputError/MapReader (airframe files).
 add_library(uvswarm_flight
   uvswarm/flight/qp.cpp
   uvswarm/flight/mpc.cpp
   uvswarm/flight/airframe.cpp
-  uvswarm/flight/dynamics.cpp
-  uvswarm/flight/sensors.cpp
   uvswarm/flight/autopilot.cpp
   uvswarm/flight/so3_controller.cpp
   uvswarm/flight/estimator.cpp)
-# world: InputError/MapReader (airframe files) and Rng (sensor noise).
 target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry uvswarm_world)
+# Simulator side: the truth's dynamics (Dynamics, RigidBodyState) and the sensor models
+# (sensor_models.hpp: they sample the truth); world for Rng (sensor noise).
+add_library(uvswarm_flight_sim uvswarm/flight/dynamics.cpp uvswarm/flight/sensor_models.cpp)
+target_link_libraries(uvswarm_flight_sim PUBLIC uvswarm_flight uvswarm_world)
 
 add_library(uvswarm_agent uvswarm/agent/approach_cap.cpp uvswarm/agent/collision_supervisor.cpp uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/onboard.cpp uvswarm/agent/flight_stack.cpp)
 target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_lidar uvswarm_flight uvswarm_geometry)
@@ -68,7 +70,7 @@ add_library(uvswarm_sim
   uvswarm/sim/lidar_sensor.cpp
   uvswarm/sim/lidar_eval.cpp
   uvswarm/sim/flight_sim.cpp)
-target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_uvdar_sim uvswarm_lidar_sim uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_uvdar_sim uvswarm_lidar_sim uvswarm_flight_sim uvswarm_world nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
 add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp)

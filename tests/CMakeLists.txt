@@ -24,7 +24,7 @@ if(TARGET test_uvdar)
 endif()
 uvswarm_module_tests(swarm uvswarm_swarm)
 uvswarm_module_tests(lidar uvswarm_lidar uvswarm_lidar_sim uvswarm_world)  # world: Rng for the scanner's noise
-uvswarm_module_tests(flight uvswarm_flight)
+uvswarm_module_tests(flight uvswarm_flight uvswarm_flight_sim)
 uvswarm_module_tests(agent uvswarm_agent)
 uvswarm_module_tests(sim uvswarm_sim)
 uvswarm_module_tests(cli uvswarm_sim nlohmann_json::nlohmann_json uvswarm_cli_view)

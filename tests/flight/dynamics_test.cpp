@@ -1,7 +1,7 @@
 // The rigid-body dynamics: physical properties after stepping (free fall, terminal velocity, hover
 // equilibrium, torque-free rotation, exact motor lag, reaction torque, ground contact).
 #include "uvswarm/flight/dynamics.hpp"
-#include "uvswarm/flight/sensors.hpp"  // rotation_from_vector
+#include "uvswarm/flight/sensor_models.hpp"  // rotation_from_vector
 
 #include <gtest/gtest.h>
 

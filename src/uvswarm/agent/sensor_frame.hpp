@@ -6,6 +6,7 @@
 #include <array>
 #include <vector>
 
+#include "uvswarm/flight/airframe.hpp"  // MotorVector
 #include "uvswarm/flight/sensors.hpp"
 #include "uvswarm/geometry/types.hpp"
 #include "uvswarm/lidar/scan.hpp"

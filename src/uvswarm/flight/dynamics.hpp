@@ -1,4 +1,5 @@
-// 6-DoF multirotor dynamics (the truth; used by the simulator only, never by onboard code).
+// 6-DoF multirotor dynamics (the truth; used by the simulator only, never by onboard code: target
+// uvswarm_flight_sim, which the agent does not link).
 //
 // REFERENCE §3:  p' = v;  v' = -g e3 + (T/m) R e3 - (c_d pi l² |v| / m) v;  R' = R [omega]x;
 //                omega' = J⁻¹ (tau - omega x J omega),

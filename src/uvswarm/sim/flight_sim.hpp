@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "uvswarm/flight/dynamics.hpp"
-#include "uvswarm/flight/sensors.hpp"
+#include "uvswarm/flight/sensor_models.hpp"
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/world/random.hpp"
 

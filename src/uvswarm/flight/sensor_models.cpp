@@ -1,5 +1,5 @@
-// Sensor models; see sensors.hpp for the noise values and their sources.
-#include "uvswarm/flight/sensors.hpp"
+// Sensor models; see sensor_models.hpp for the noise values and their sources.
+#include "uvswarm/flight/sensor_models.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Sensor models: their statistics against the documented parameters (IMU white noise, GNSS bias
 // sigma, smoothness and white noise, AHRS error sigma), the range finder's geometry, and that each
 // sample draws a fixed count of random numbers.
-#include "uvswarm/flight/sensors.hpp"
+#include "uvswarm/flight/sensor_models.hpp"
 
 #include <gtest/gtest.h>
 
