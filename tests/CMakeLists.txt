@@ -17,7 +17,7 @@ function(uvswarm_module_tests module)
 endfunction()
 
 uvswarm_module_tests(geometry uvswarm_geometry)
-uvswarm_module_tests(world uvswarm_world)
+uvswarm_module_tests(world uvswarm_world uvswarm_yaml)
 uvswarm_module_tests(uvdar uvswarm_uvdar uvswarm_uvdar_sim opencv_core opencv_imgproc opencv_imgcodecs)  # OpenCV: reads the real JPEGs
 if(TARGET test_uvdar)
   target_include_directories(test_uvdar SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
