@@ -8,21 +8,27 @@
 //     with exactly 10 data members; designated initializers only compile with these names in this order),
 //     a UV frame is an image or points of the agent's own camera, a laser scan is its own ranges, and the
 //     flight sensors are its own IMU, AHRS, GNSS and range finder samples;
-//  3. the agent's CMake target links only uvswarm_swarm, uvswarm_uvdar, uvswarm_lidar, uvswarm_flight
-//     and uvswarm_geometry (src/CMakeLists.txt), so it cannot see the simulator, the world's truth or
-//     another agent; AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry reads that line and the
-//     agent's, uvdar's, lidar's and flight's #includes to keep it so. flight/ holds the truth's dynamics
-//     and the sensor models too (the sim uses them): the agent's sources never name them.
+//  3. the build graph (src/CMakeLists.txt, parsed here): the agent's CMake target links only
+//     uvswarm_swarm, uvswarm_uvdar, uvswarm_lidar, uvswarm_flight and uvswarm_geometry, its whole link
+//     closure holds none of the simulator's side (uvswarm_sim, uvswarm_world, the <module>_sim
+//     libraries with the truth-side models: renderer, scanner model, dynamics, sensor models), no
+//     target on it compiles one of their files, and the agent's and the onboard uvdar/lidar/flight
+//     files include none of them; so onboard code cannot see the simulator, the world's truth or
+//     another agent. The renderer, scanner, dynamics and sensor models sit beside the onboard files
+//     of their module folder, in the separate *_sim target.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -191,84 +197,211 @@ std::string read_text(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// The build graph as src/CMakeLists.txt declares it: each add_library/add_executable's sources
+// (paths relative to src/), and each target's link items over all its target_link_libraries calls,
+// PUBLIC, PRIVATE and INTERFACE alike (a static library's private links are on its users' link
+// lines too).
+struct BuildGraph {
+  std::map<std::string, std::vector<std::string>> sources;
+  std::map<std::string, std::vector<std::string>> links;
+};
+
+BuildGraph parse_build_graph(const std::string& cmake) {
+  std::string text;  // Comments dropped: '#' to the end of the line (the file has no '#' in strings).
+  std::istringstream lines(cmake);
+  for (std::string line; std::getline(lines, line);) text += line.substr(0, line.find('#')) + '\n';
+  const std::regex command_re(R"(\b(add_library|add_executable|target_link_libraries)\s*\(([^)]*)\))");
+  const std::set<std::string> keywords{"PUBLIC", "PRIVATE", "INTERFACE", "STATIC", "SHARED", "OBJECT", "MODULE"};
+  BuildGraph g;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), command_re); it != std::sregex_iterator(); ++it) {
+    std::istringstream args((*it)[2].str());
+    std::string target;
+    args >> target;
+    std::vector<std::string>& items = (*it)[1].str() == "target_link_libraries" ? g.links[target] : g.sources[target];
+    for (std::string w; args >> w;)
+      if (!keywords.contains(w)) items.push_back(w);
+  }
+  return g;
+}
+
+BuildGraph source_build_graph() {
+  return parse_build_graph(read_text(std::filesystem::path{UVSWARM_SOURCE_DIR} / "src" / "CMakeLists.txt"));
+}
+
+// Everything on `target`'s link line, transitively (not `target` itself), each with the target that
+// first links it.
+std::map<std::string, std::string> link_closure(const BuildGraph& g, const std::string& target) {
+  std::map<std::string, std::string> linked_by;
+  std::vector<std::string> todo{target};
+  while (!todo.empty()) {
+    const std::string t = todo.back();
+    todo.pop_back();
+    if (const auto it = g.links.find(t); it != g.links.end())
+      for (const std::string& l : it->second)
+        if (l != target && linked_by.emplace(l, t).second) todo.push_back(l);
+  }
+  return linked_by;
+}
+
+// "target -> ... -> item": how `item` gets onto the link line of the closure's target.
+std::string link_chain(const std::map<std::string, std::string>& linked_by, std::string item) {
+  std::string chain = item;
+  for (auto it = linked_by.find(item); it != linked_by.end(); it = linked_by.find(item)) {
+    item = it->second;
+    chain = item + " -> " + chain;
+  }
+  return chain;
+}
+
+// The simulator's side: sim, the world's truth, and every <module>_sim library (a module's
+// truth-side models).
+std::set<std::string> sim_side_targets(const BuildGraph& g) {
+  std::set<std::string> out{"uvswarm_sim", "uvswarm_world"};
+  for (const auto& entry : g.sources)
+    if (entry.first.ends_with("_sim")) out.insert(entry.first);
+  return out;
+}
+
+// The files of the simulator's side (relative to src/): its targets' sources and the headers beside
+// them (renderer.cpp -> renderer.hpp).
+std::set<std::string> sim_side_files(const BuildGraph& g) {
+  std::set<std::string> out;
+  for (const std::string& t : sim_side_targets(g)) {
+    if (!g.sources.contains(t)) continue;
+    for (const std::string& s : g.sources.at(t)) {
+      out.insert(s);
+      if (s.ends_with(".cpp")) out.insert(s.substr(0, s.size() - 4) + ".hpp");
+    }
+  }
+  return out;
+}
+
+// The truth-side models, each in the simulator-side target it belongs to.
+const std::map<std::string, std::string> kTruthSideSources{
+    {"uvswarm/uvdar/renderer.cpp", "uvswarm_uvdar_sim"},
+    {"uvswarm/lidar/scanner.cpp", "uvswarm_lidar_sim"},
+    {"uvswarm/flight/dynamics.cpp", "uvswarm_flight_sim"},
+    {"uvswarm/flight/sensor_models.cpp", "uvswarm_flight_sim"},
+    {"uvswarm/world/world.cpp", "uvswarm_world"}};
+
+TEST(NoCommunication, AgentLinkClosureHoldsNoSimulatorSideTarget) {
+  const BuildGraph g = source_build_graph();
+  const std::set<std::string> sim_side = sim_side_targets(g);
+  // The simulator-side targets exist and sim links them (a rename cannot make this test vacuous).
+  const auto sim_links = link_closure(g, "uvswarm_sim");
+  for (const char* t : {"uvswarm_world", "uvswarm_uvdar_sim", "uvswarm_lidar_sim", "uvswarm_flight_sim"}) {
+    EXPECT_TRUE(g.sources.contains(t)) << t << " is not defined in src/CMakeLists.txt";
+    EXPECT_TRUE(sim_links.contains(t)) << "uvswarm_sim does not link " << t;
+  }
+  const auto agent_links = link_closure(g, "uvswarm_agent");
+  for (const std::string& t : sim_side)
+    EXPECT_FALSE(agent_links.contains(t)) << "the agent links the simulator's side: "
+                                          << link_chain(agent_links, t);
+  // All of it: the onboard modules, the YAML reader (layout and airframe files) and their libraries.
+  std::set<std::string> closure;
+  for (const auto& entry : agent_links) closure.insert(entry.first);
+  EXPECT_EQ(closure, (std::set<std::string>{"Eigen3::Eigen", "uvswarm_flight", "uvswarm_geometry", "uvswarm_lidar",
+                                            "uvswarm_swarm", "uvswarm_uvdar", "uvswarm_yaml", "yaml-cpp"}));
+}
+
+TEST(NoCommunication, OnboardTargetsCompileNoTruthSideSource) {
+  const std::filesystem::path src = std::filesystem::path{UVSWARM_SOURCE_DIR} / "src";
+  const BuildGraph g = source_build_graph();
+  // Each truth-side model is compiled in its simulator-side target...
+  for (const auto& [file, target] : kTruthSideSources) {
+    EXPECT_TRUE(std::filesystem::exists(src / file)) << file;
+    ASSERT_TRUE(g.sources.contains(target)) << target << " is not defined in src/CMakeLists.txt";
+    EXPECT_EQ(std::ranges::count(g.sources.at(target), file), 1) << target << " does not compile " << file;
+  }
+  // ... and no target on the agent's link line compiles one of them (wherever it is listed), nor any
+  // other source of the simulator's side.
+  std::set<std::string> truth_side = sim_side_files(g);
+  for (const auto& entry : kTruthSideSources) truth_side.insert(entry.first);
+  std::set<std::string> onboard{"uvswarm_agent"};
+  for (const auto& entry : link_closure(g, "uvswarm_agent"))
+    if (g.sources.contains(entry.first)) onboard.insert(entry.first);
+  int sources = 0;
+  for (const std::string& t : onboard)
+    for (const std::string& s : g.sources.at(t)) {
+      ++sources;
+      EXPECT_TRUE(std::filesystem::exists(src / s)) << t << ": " << s;
+      EXPECT_FALSE(truth_side.contains(s) || s.starts_with("uvswarm/sim/"))
+          << t << " compiles " << s << ", the simulator's";
+    }
+  EXPECT_EQ(onboard.size(), 7u);  // agent, swarm, uvdar, lidar, flight, geometry, yaml
+  EXPECT_GE(sources, 26);
+}
+
 TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry) {
   const std::filesystem::path root{UVSWARM_SOURCE_DIR};
-  // The CMake target: `target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_lidar uvswarm_flight uvswarm_geometry)`.
-  const std::string cmake = read_text(root / "src" / "CMakeLists.txt");
-  const std::regex link_re(R"(target_link_libraries\(\s*uvswarm_agent\s+([^)]*)\))");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(cmake, m, link_re)) << "no target_link_libraries(uvswarm_agent ...)";
-  std::istringstream libs(m[1].str());
-  std::vector<std::string> linked;
-  for (std::string w; libs >> w;)
-    if (w != "PUBLIC" && w != "PRIVATE" && w != "INTERFACE") linked.push_back(w);
-  EXPECT_EQ(linked, (std::vector<std::string>{"uvswarm_swarm", "uvswarm_uvdar", "uvswarm_lidar", "uvswarm_flight",
-                                              "uvswarm_geometry"}));
+  BuildGraph g = source_build_graph();
+  EXPECT_EQ(g.links["uvswarm_agent"], (std::vector<std::string>{"uvswarm_swarm", "uvswarm_uvdar", "uvswarm_lidar",
+                                                                "uvswarm_flight", "uvswarm_geometry"}));
   // lidar links geometry only: the extraction cannot reach the world's obstacles.
-  const std::regex lidar_re(R"(target_link_libraries\(\s*uvswarm_lidar\s+([^)]*)\))");
-  ASSERT_TRUE(std::regex_search(cmake, m, lidar_re)) << "no target_link_libraries(uvswarm_lidar ...)";
-  EXPECT_EQ(m[1].str(), "PUBLIC uvswarm_geometry");
+  EXPECT_EQ(g.links["uvswarm_lidar"], (std::vector<std::string>{"uvswarm_geometry"}));
+  const std::set<std::string> sim_files = sim_side_files(g);
+  for (const char* h : {"uvswarm/uvdar/renderer.hpp", "uvswarm/lidar/scanner.hpp", "uvswarm/flight/dynamics.hpp",
+                        "uvswarm/flight/sensor_models.hpp", "uvswarm/world/world.hpp"})
+    ASSERT_TRUE(sim_files.contains(h)) << h;
 
-  // The sources: project headers only from agent, swarm, uvdar, lidar, flight and geometry; of flight/,
-  // never the truth's dynamics (sensors.hpp is included for the samples it defines, FlightSensors) and
-  // no name of the truth or of a sensor model (those are the simulator's).
   const std::regex include_re(R"(#\s*include\s*"([^"]+)\")");
+  auto includes = [&](const std::filesystem::path& p) {
+    const std::string text = read_text(p);
+    std::vector<std::string> out;
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it)
+      out.push_back((*it)[1].str());
+    return out;
+  };
+
+  // The agent's sources: project headers only from agent, swarm, uvdar, lidar, flight and geometry,
+  // none of the simulator's side (flight/sensors.hpp is the samples, FlightSensors; the models are in
+  // sensor_models.hpp), and no name of the truth or of a model of the simulator's.
+  const std::regex sim_only_re(R"(\b(Dynamics|RigidBodyState|ImuModel|GnssModel|RangeFinderModel|AhrsModel|ImuState|)"
+                               R"(GnssState|AhrsState|Renderer|RenderParams|Scanner|ScannerParams|ScanPose)\b)");
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "agent")) {
     ++files;
-    const std::string text = read_text(entry.path());
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
-      const std::string inc = (*it)[1].str();
+    for (const std::string& inc : includes(entry.path())) {
       const bool allowed = inc.starts_with("uvswarm/agent/") || inc.starts_with("uvswarm/swarm/") ||
                            inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/lidar/") ||
                            inc.starts_with("uvswarm/flight/") || inc.starts_with("uvswarm/geometry/");
       EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
-      EXPECT_NE(inc, "uvswarm/flight/dynamics.hpp") << entry.path() << ": the dynamics are the simulator's";
+      EXPECT_FALSE(sim_files.contains(inc)) << entry.path() << " includes \"" << inc << "\", the simulator's";
     }
-    const std::regex sim_only_re(R"(\b(Dynamics|RigidBodyState|ImuModel|GnssModel|RangeFinderModel|AhrsModel|ImuState|GnssState|AhrsState)\b)");
-    EXPECT_FALSE(std::regex_search(text, sim_only_re)) << entry.path() << " names the truth or a sensor model";
+    EXPECT_FALSE(std::regex_search(read_text(entry.path()), sim_only_re))
+        << entry.path() << " names the truth or a model of the simulator's";
   }
   EXPECT_GE(files, 4);  // neighbor_tracker.{hpp,cpp}, onboard.{hpp,cpp}, sensor_frame.hpp
 
-  // uvdar/ (which the agent links) never reaches the simulator or the world's obstacles: from world/
-  // it takes only input errors (yaml_reader.hpp, for layout files) and random streams (the renderer).
-  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "uvdar")) {
-    const std::string text = read_text(entry.path());
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
-      const std::string inc = (*it)[1].str();
-      const bool allowed = inc.starts_with("uvswarm/uvdar/") || inc.starts_with("uvswarm/geometry/") ||
-                           inc == "uvswarm/world/yaml_reader.hpp" || inc == "uvswarm/world/random.hpp";
-      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
+  // The onboard files of uvdar/, lidar/ and flight/ (the agent links them) include only their module
+  // and geometry, none of the simulator's side (the renderer, the scanner model, the dynamics and the
+  // sensor models beside them), and of world/ only the YAML reader (uvdar: layout files; flight:
+  // airframe files). The simulator's files there are the simulator's business.
+  struct Module {
+    const char* name;
+    bool reads_yaml;
+    int min_onboard_files;
+  };
+  for (const Module& m : {Module{"uvdar", true, 18}, Module{"lidar", false, 4}, Module{"flight", true, 13}}) {
+    const std::string dir = std::string("uvswarm/") + m.name + "/";
+    int onboard_files = 0, sim_side = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(root / "src" / dir)) {
+      const std::string rel = dir + entry.path().filename().string();
+      if (sim_files.contains(rel)) {
+        ++sim_side;
+        continue;
+      }
+      ++onboard_files;
+      for (const std::string& inc : includes(entry.path())) {
+        const bool allowed = inc.starts_with(dir) || inc.starts_with("uvswarm/geometry/") ||
+                             (m.reads_yaml && inc == "uvswarm/world/yaml_reader.hpp");
+        EXPECT_TRUE(allowed) << rel << " includes \"" << inc << "\"";
+        EXPECT_FALSE(sim_files.contains(inc)) << rel << " includes \"" << inc << "\", the simulator's";
+      }
     }
+    EXPECT_GE(onboard_files, m.min_onboard_files) << m.name;
+    EXPECT_GE(sim_side, 2) << m.name;  // renderer, scanner, dynamics + sensor_models: .hpp and .cpp
   }
-
-  // lidar/ (scanner and extraction) includes only itself and geometry.
-  int lidar_files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "lidar")) {
-    ++lidar_files;
-    const std::string text = read_text(entry.path());
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
-      const std::string inc = (*it)[1].str();
-      const bool allowed = inc.starts_with("uvswarm/lidar/") || inc.starts_with("uvswarm/geometry/");
-      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
-    }
-  }
-  EXPECT_GE(lidar_files, 5);  // scan.hpp, scanner.{hpp,cpp}, extraction.{hpp,cpp}
-
-  // flight/ includes only itself, geometry, and from world/ the input errors (airframe files) and
-  // random streams (the sensor models' noise, used by the simulator).
-  int flight_files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(root / "src" / "uvswarm" / "flight")) {
-    ++flight_files;
-    const std::string text = read_text(entry.path());
-    for (auto it = std::sregex_iterator(text.begin(), text.end(), include_re); it != std::sregex_iterator(); ++it) {
-      const std::string inc = (*it)[1].str();
-      const bool allowed = inc.starts_with("uvswarm/flight/") || inc.starts_with("uvswarm/geometry/") ||
-                           inc == "uvswarm/world/yaml_reader.hpp" || inc == "uvswarm/world/random.hpp";
-      EXPECT_TRUE(allowed) << entry.path() << " includes \"" << inc << "\"";
-    }
-  }
-  EXPECT_GE(flight_files, 16);  // airframe, dynamics, sensors, autopilot, so3_controller, mpc, qp, estimator
 }
 
 // =============================================================================================
