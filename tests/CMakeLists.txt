@@ -17,14 +17,14 @@ function(uvswarm_module_tests module)
 endfunction()
 
 uvswarm_module_tests(geometry uvswarm_geometry)
-uvswarm_module_tests(world uvswarm_world)
-uvswarm_module_tests(uvdar uvswarm_uvdar opencv_core opencv_imgproc opencv_imgcodecs)  # OpenCV: reads the real JPEGs
+uvswarm_module_tests(world uvswarm_world uvswarm_yaml)
+uvswarm_module_tests(uvdar uvswarm_uvdar uvswarm_uvdar_sim opencv_core opencv_imgproc opencv_imgcodecs)  # OpenCV: reads the real JPEGs
 if(TARGET test_uvdar)
   target_include_directories(test_uvdar SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endif()
 uvswarm_module_tests(swarm uvswarm_swarm)
-uvswarm_module_tests(lidar uvswarm_lidar uvswarm_world)  # world: Rng for the scanner's noise
-uvswarm_module_tests(flight uvswarm_flight)
+uvswarm_module_tests(lidar uvswarm_lidar uvswarm_lidar_sim uvswarm_world)  # world: Rng for the scanner's noise
+uvswarm_module_tests(flight uvswarm_flight uvswarm_flight_sim)
 uvswarm_module_tests(agent uvswarm_agent)
 uvswarm_module_tests(sim uvswarm_sim)
 uvswarm_module_tests(cli uvswarm_sim nlohmann_json::nlohmann_json uvswarm_cli_view)
