@@ -94,7 +94,7 @@ TEST(NeighborFilter, BearingOnlyFixesMoveATrackAcrossTheirRayNotAlongIt) {
     for (int k = 0; k < 10; ++k) f.update(4, Vec3(3, 0, 0), Mat3::Identity() * 0.01, 0.1 * k);
     const Vec3 ray = Vec3(1, 0.1, 0).normalized();  // The neighbor moved 0.3 m sideways, seen on this ray.
     Mat3 R = 25.0 * ray * ray.transpose() + 0.3 * 0.3 * (Mat3::Identity() - ray * ray.transpose());
-    for (int k = 10; k < 30; ++k) f.update(4, 8.0 * ray, R, 0.1 * k, false, bearing ? Vec3(8.0 * ray) : Vec3::Zero());
+    for (int k = 10; k < 30; ++k) f.update(4, 8.0 * ray, R, 0.1 * k, false, bearing ? ray : Vec3::Zero());
     const NeighborTrack& t = f.tracks()[0];
     const double range = t.p_W.norm();
     const double off_ray = (t.p_W - t.p_W.dot(ray) * ray).norm();
@@ -107,27 +107,6 @@ TEST(NeighborFilter, BearingOnlyFixesMoveATrackAcrossTheirRayNotAlongIt) {
   }
 }
 
-TEST(NeighborFilter, BearingOnlyFixesHoldTheRangeAndDropTheRadialVelocity) {
-  // A neighbor 10 m out, closing at 1 m/s for 2 s (ranged fixes, observer at the origin), then seen
-  // with one marker only for 4 s while it hovers at 8 m: bearings cannot tell its range or radial
-  // speed. Extrapolated with the velocity it had, the track would come in to ~4 m (the phantom of
-  // figure 13: a neighbor believed metres closer than it is); the range is held instead.
-  NeighborFilter f;
-  const Vec3 ray(1.0, 0.0, 0.0);
-  for (int k = 0; k <= 20; ++k) f.update(2, (10.0 - 0.1 * k) * ray, Mat3::Identity() * 0.01, 0.1 * k);
-  ASSERT_LT(f.tracks()[0].v_W.x(), -0.8) << "the closing speed was estimated";
-  const Mat3 R = 25.0 * ray * ray.transpose() + 0.01 * (Mat3::Identity() - ray * ray.transpose());
-  for (int k = 21; k <= 60; ++k) f.update(2, 8.0 * ray, R, 0.1 * k, false, 8.0 * ray);
-  const NeighborTrack& t = f.tracks()[0];
-  EXPECT_NEAR(t.p_W.norm(), 8.0, 0.25) << "the range it had";
-  EXPECT_LT(std::abs(t.v_W.dot(ray)), 1e-9) << "no radial velocity carries it";
-  // Unsure along the ray now: the next ranged fix is accepted and moves it there.
-  EXPECT_GT(ray.dot(t.P.topLeftCorner<3, 3>() * ray), 0.1);
-  f.update(2, 9.0 * ray, Mat3::Identity() * 0.01, 6.1);
-  EXPECT_NEAR(f.tracks()[0].p_W.norm(), 9.0, 0.3);
-  EXPECT_EQ(f.tracks()[0].rejections, 0);
-}
-
 TEST(NeighborFilter, RejectedBearingOnlyFixesNeverRestartATrack) {
   // A confirmed track 3 m away; then one-marker fixes on a ray 30 deg off it, their range the prior
   // (8 m): outside the gate until the track, unfed, has grown uncertain enough across the ray.
@@ -137,13 +116,13 @@ TEST(NeighborFilter, RejectedBearingOnlyFixesNeverRestartATrack) {
   const Vec3 ray(std::cos(0.5236), std::sin(0.5236), 0.0);
   const Mat3 R = 25.0 * ray * ray.transpose() + 0.01 * (Mat3::Identity() - ray * ray.transpose());
   for (int k = 10; k < 13; ++k) {
-    f.update(4, 8.0 * ray, R, 0.1 * k, false, 8.0 * ray);
+    f.update(4, 8.0 * ray, R, 0.1 * k, false, ray);
     ASSERT_EQ(f.tracks().size(), 1u);
     EXPECT_NEAR(f.tracks()[0].p_W.x(), 3.0, 1e-12) << "rejected, not restarted";
     EXPECT_EQ(f.tracks()[0].rejections, 0) << "nor counted toward a restart";
   }
   for (int k = 13; k < 30; ++k) {
-    f.update(4, 8.0 * ray, R, 0.1 * k, false, 8.0 * ray);
+    f.update(4, 8.0 * ray, R, 0.1 * k, false, ray);
     EXPECT_LT(f.tracks()[0].p_W.norm(), 3.1) << "never out at the prior range, k " << k;
   }
   const Vec3 p = f.tracks()[0].p_W;

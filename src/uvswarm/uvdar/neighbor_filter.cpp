@@ -91,23 +91,6 @@ void NeighborFilter::update(int id, const Vec3& z_W, const Mat3& R_W_fix, double
   x << p, t.v_W + Vec3::Zero();
   x += K * r;
   P = P - K * PHt;
-  if (bearing_norm > 0.0) {
-    // A bearing observes the direction only: range and radial velocity are unobservable from it. The
-    // track keeps the range it had (on the new ray) and drops the radial velocity it cannot confirm,
-    // which would otherwise carry it along the ray unchecked; their variances stay as predicted.
-    const Vec3 u = bearing_W / bearing_norm, o_W = z_W - bearing_W;  // The fix lies on the ray from the observer.
-    const double range_m = (t.p_W - o_W).norm();
-    const Mat3 across = Mat3::Identity() - u * u.transpose();
-    Mat6 A = Mat6::Zero();
-    A.topLeftCorner<3, 3>() = across;
-    A.bottomRightCorner<3, 3>() = across;
-    const double var_p = u.dot(P.topLeftCorner<3, 3>() * u), var_v = u.dot(P.bottomRightCorner<3, 3>() * u);
-    P = A * P * A.transpose();
-    P.topLeftCorner<3, 3>() += var_p * u * u.transpose();
-    P.bottomRightCorner<3, 3>() += var_v * u * u.transpose();
-    x.head<3>() = o_W + range_m * u;
-    x.tail<3>() = across * x.tail<3>();
-  }
   P = 0.5 * (P + P.transpose());
   t.p_W = x.head<3>();
   t.v_W = x.tail<3>();

@@ -51,11 +51,9 @@ class NeighborFilter {
   /// Fixes of one ID must come in non-decreasing time. A `decisive` fix (one the ranging pins down
   /// without ambiguity: >= 3 markers) that the gate rejects restarts the track at once, still
   /// confirmed, when params.decisive_reset: the track was wrong, not the neighbor.
-  /// A fix with a nonzero `bearing_W` is bearing-only (one marker: its range is the ranging's prior);
-  /// `bearing_W` is then the ray from the observer to z_W (so the observer is at z_W - bearing_W). It
-  /// starts a track like any fix, but updates one only across the ray, holding the track's range from
-  /// the observer and dropping its radial velocity (bearings observe neither); one the gate rejects
-  /// is dropped: it neither restarts the track nor counts toward a restart.
+  /// A fix with a nonzero `bearing_W` (the ray's direction in W) is bearing-only (one marker: its
+  /// range is the ranging's prior): it starts a track like any fix, but updates one only across the ray,
+  /// and one the gate rejects is dropped: it neither restarts the track nor counts toward a restart.
   void update(int id, const Vec3& z_W, const Mat3& R_W, double t_s, bool decisive = false,
               const Vec3& bearing_W = Vec3::Zero());
 
