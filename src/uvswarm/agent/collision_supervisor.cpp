@@ -1,5 +1,6 @@
 #include "uvswarm/agent/collision_supervisor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace uvswarm::agent {
@@ -23,6 +24,46 @@ Conflict find_conflict(const PredictionMessage& own, const PredictionMessage& ot
     }
   }
   return c;
+}
+
+Supervisor::Supervisor(const SupervisorParams& params, int radio_id) : params_(params), radio_id_(radio_id) {
+  heard_.reserve(64);
+}
+
+void Supervisor::update(const SupervisorInput& in) {
+  const SupervisorParams& p = params_;
+  for (const PredictionMessage& m : in.radio) {
+    if (m.sender == radio_id_) continue;
+    auto it = std::find_if(heard_.begin(), heard_.end(), [&](const PredictionMessage& h) { return h.sender == m.sender; });
+    if (it == heard_.end()) heard_.push_back(m);
+    else if (m.t_s >= it->t_s) *it = m;
+  }
+  broadcast_fresh_ = false;
+  const FlightStack* flight = in.flight;
+  if (!flight || !flight->swarming() || in.t_s + 1e-9 < next_broadcast_t_s_) return;
+  broadcast_.sender = radio_id_;
+  broadcast_.t_s = in.t_s;
+  flight->predict_positions(PredictionMessage::kStep_s, broadcast_.p_W);
+  broadcast_fresh_ = true;
+  next_broadcast_t_s_ = in.t_s + p.broadcast_period_s;
+  if (flight->landing()) return;
+  for (const PredictionMessage& m : heard_) {
+    if (in.t_s - m.t_s > p.message_timeout_s) continue;
+    const Conflict c = find_conflict(broadcast_, m, p);
+    if (!c.found) continue;
+    if (!avoiding(in.t_s)) {
+      ++manoeuvres_;
+      avoid_z_m_ = c.other_z_m + p.climb_m;
+    } else {
+      avoid_z_m_ = std::max(avoid_z_m_, c.other_z_m + p.climb_m);
+    }
+    avoid_until_s_ = in.t_s + p.hold_s;
+  }
+}
+
+std::optional<Yield> Supervisor::yield(double t_s, bool landing) const {
+  if (!avoiding(t_s) || landing) return std::nullopt;
+  return Yield{params_.slow_factor, avoid_z_m_};
 }
 
 }  // namespace uvswarm::agent

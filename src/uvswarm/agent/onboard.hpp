@@ -1,6 +1,16 @@
-// One UAV's whole onboard software: direct localization -> neighbor tracks, obstacle
-// perception -> virtual particles, the swarming model, goal navigation -> flight command (at the
-// full flight level: own-state estimation first, and the flight stack down to motor throttles).
+// One UAV's whole onboard software, a pipeline of stages in the order of the paper's figure 5
+// (DESIGN §3; docs/ARCHITECTURE.md §3), each in its own file with its parameters, state and typed
+// input and output:
+//
+//   1. own state            own_state_stage.hpp      the sample or the estimate (FlightStack::estimate); a ring for delayed detections
+//   2. neighbor perception  neighbor_perception.hpp  direct localization or UVDAR -> tracks in W -> the model's neighbors in H, with IDs
+//   3. obstacle perception  obstacle_perception.hpp  known circles and lines, or the laser's extraction -> inflated -> virtual particles
+//   4. mission              mission.hpp              the goal sequence; the take-off altitude, landing after the final goal
+//   5. swarm model          swarm_model_stage.hpp    swarm::step at lambda, with the circulation side's memory
+//   6. command shaping      command_shaping.hpp      every limit on the model's velocity, in one documented order -> Command
+//   7. flight stack         flight_stack.hpp         (full flight) MPC, SO(3), autopilot -> Command::throttle
+// (and, opt-in, the collision-avoidance supervisor's radio: collision_supervisor.hpp). Stages 1-3 run
+// every tick, 4-6 at the model's rate (at the full flight level once airborne), 7 every tick.
 //
 // The boundary of the no-communication invariant (DESIGN §2): `step` takes this agent's own
 // SensorFrame and returns its own Command. This target links geometry, swarm, uvdar, lidar and flight
@@ -12,15 +22,16 @@
 #include <optional>
 #include <vector>
 
-#include "uvswarm/agent/approach_cap.hpp"
 #include "uvswarm/agent/collision_supervisor.hpp"
+#include "uvswarm/agent/command_shaping.hpp"
 #include "uvswarm/agent/flight_stack.hpp"
-#include "uvswarm/agent/neighbor_tracker.hpp"
+#include "uvswarm/agent/mission.hpp"
+#include "uvswarm/agent/neighbor_perception.hpp"
+#include "uvswarm/agent/obstacle_perception.hpp"
+#include "uvswarm/agent/own_state_stage.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
-#include "uvswarm/lidar/extraction.hpp"
+#include "uvswarm/agent/swarm_model_stage.hpp"
 #include "uvswarm/swarm/model.hpp"
-#include "uvswarm/uvdar/neighbor_filter.hpp"
-#include "uvswarm/uvdar/pipeline.hpp"
 
 namespace uvswarm::agent {
 
@@ -88,24 +99,6 @@ struct AgentConfig {
   double takeoff_altitude_m = 5.0;  ///< Full flight: the height to climb to before swarming (the start altitude), m.
 };
 
-/// What the onboard extraction saw over the run (the lidar level).
-struct LidarCounts {
-  long scans = 0;            ///< Scans extracted.
-  long garbage_scans = 0;    ///< Of which unusable (warnings: all NaN, all out of range, a bad header...).
-  long invalid_returns = 0;  ///< NaN, too-close and out-of-range beams, summed over the scans.
-  long neighbor_groups = 0;  ///< Point groups dropped as tracked neighbors.
-  long circles = 0;          ///< Circles output, summed over the scans.
-  long lines = 0;            ///< Lines output, summed over the scans.
-};
-
-/// Introspection of the last model step (for recording and figures; not used by the loop).
-struct ModelTrace {
-  double t_s = -1.0;       ///< Time of the last model step, s (-1: none yet).
-  swarm::StepOutput out;   ///< Forces and velocity of the last model step (in H).
-  int neighbors = 0;       ///< Neighbors the model used.
-  int obstacles = 0;       ///< Virtual particles the model used.
-};
-
 class Onboard {
  public:
   explicit Onboard(AgentConfig config);
@@ -115,86 +108,44 @@ class Onboard {
   const Command& step(const SensorFrame& frame);
 
   /// Index of the goal the agent is heading to (== goals.size() - 1 once the last is reached).
-  int goal_index() const { return goal_index_; }
+  int goal_index() const { return mission_.goal_index(); }
   /// True once the last goal was reached (never true without goals).
-  bool final_goal_reached() const { return final_reached_; }
-  const ModelTrace& trace() const { return trace_; }
+  bool final_goal_reached() const { return mission_.final_goal_reached(); }
+  const ModelTrace& trace() const { return model_.trace(); }
   /// What the model saw at its last step (for recordings, figures and tests): the neighbors (in H)
   /// with the IDs they were perceived under, and the obstacles' virtual particles (in H).
-  const std::vector<swarm::Neighbor>& model_neighbors() const { return neighbors_; }
-  const std::vector<int>& model_neighbor_ids() const { return neighbor_ids_; }
-  const std::vector<swarm::VirtualParticle>& model_particles() const { return particles_; }
+  const std::vector<swarm::Neighbor>& model_neighbors() const { return neighbors_.last_list().neighbors; }
+  const std::vector<int>& model_neighbor_ids() const { return neighbors_.last_list().ids; }
+  const std::vector<swarm::VirtualParticle>& model_particles() const { return obstacles_.last_particles(); }
   const AgentConfig& config() const { return config_; }
   /// The UVDAR pipeline and its neighbor filter (null / empty without UVDAR).
-  const uvdar::Pipeline* uvdar_pipeline() const { return pipeline_.get(); }
-  const uvdar::NeighborFilter& uvdar_filter() const { return filter_; }
+  const uvdar::Pipeline* uvdar_pipeline() const { return neighbors_.uvdar_pipeline(); }
+  const uvdar::NeighborFilter& uvdar_filter() const { return neighbors_.uvdar_filter(); }
   /// The laser extraction (null without lidar) and its counts.
-  const lidar::Extractor* lidar_extractor() const { return extractor_.get(); }
-  const LidarCounts& lidar_counts() const { return lidar_counts_; }
+  const lidar::Extractor* lidar_extractor() const { return obstacles_.lidar_extractor(); }
+  const LidarCounts& lidar_counts() const { return obstacles_.lidar_counts(); }
   /// The flight stack (null at the kinematic level).
   const FlightStack* flight_stack() const { return flight_.get(); }
   /// The supervisor's message broadcast at this step (null when none: not due, or no supervisor).
-  const PredictionMessage* broadcast() const { return broadcast_fresh_ ? &broadcast_ : nullptr; }
+  const PredictionMessage* broadcast() const { return supervisor_ ? supervisor_->broadcast() : nullptr; }
   /// Avoidance manoeuvres the supervisor started (conflicts after a quiet spell), and whether one is on.
-  long avoidance_manoeuvres() const { return avoidance_manoeuvres_; }
-  bool avoiding(double t_s) const { return t_s < avoid_until_s_; }
+  long avoidance_manoeuvres() const { return supervisor_ ? supervisor_->manoeuvres() : 0; }
+  bool avoiding(double t_s) const { return supervisor_ && supervisor_->avoiding(t_s); }
   /// The own state the last step used (the estimate at the full flight level).
-  const OwnState& own() const { return own_; }
+  const OwnState& own() const { return own_state_.own(); }
 
  private:
-  const OwnState& own_at(double t_s) const;
-  void run_model(const SensorFrame& frame);
-  void extract_obstacles(const SensorFrame& frame);
-  void remember_grounded(bool landing);  // Full flight: landed neighbors.
-  // Calls f(id, p_W, v_W, t_s, coast_s) for each neighbor track the agent trusts: the UVDAR filter's
-  // confirmed tracks (coasting uvdar_coast_s), else the direct-localization tracker's (tracker_coast_s).
-  template <class F>
-  void for_each_track(double tracker_coast_s, F&& f) const;
-
   AgentConfig config_;
-  std::optional<ApproachCap> approach_cap_;  // Full flight with flight.approach_decel > 0 (from config_).
-  NeighborTracker tracker_;
-  std::unique_ptr<uvdar::Pipeline> pipeline_;
-  uvdar::NeighborFilter filter_;
-  double next_uvdar_t_s_ = -1.0;
-  std::vector<double> history_t_s_;       // Ring buffer of own-state times.
-  std::vector<OwnState> history_;         // Ring buffer of own states.
-  std::size_t history_next_ = 0, history_size_ = 0;
-  std::vector<ObstacleCircle> circles_;   // Last obstacle perception output.
-  std::vector<ObstacleLine> lines_;
-  std::unique_ptr<lidar::Extractor> extractor_;
-  LidarCounts lidar_counts_;
-  std::vector<Vec3> neighbors_scan_H_;   // Scratch: neighbor estimates at the scan's time, in H.
-  double lidar_good_t_s_ = -1e300;       // Time of the last usable scan.
-  std::vector<swarm::Neighbor> neighbors_;           // Scratch, reused every model step.
-  std::vector<int> neighbor_ids_;                    // Their IDs (parallel to neighbors_).
-  struct Grounded { int id; Vec3 p_W; };
-  std::vector<Grounded> grounded_;                   // Neighbors seen resting on the ground (full flight).
-  double swarm_start_t_s_ = -1.0;                    // When we started swarming (full flight; -1: not yet), s.
-  std::vector<swarm::VirtualParticle> particles_;    // Scratch.
-  double next_model_t_s_ = -1.0;
-  // The supervisor (config_.supervisor): latest message heard per sender, our own last broadcast,
-  // and the manoeuvre in force.
-  void supervise(const SensorFrame& frame);
-  std::vector<PredictionMessage> heard_;
-  PredictionMessage broadcast_;
-  bool broadcast_fresh_ = false;
-  double next_broadcast_t_s_ = -1.0;
-  double avoid_until_s_ = -1.0;
-  double avoid_z_m_ = 0.0;
-  long avoidance_manoeuvres_ = 0;
-  int circulation_sign_ = 0;        // Side obstacles are circulated on (swarm::circulation_side).
-  swarm::CirculationStall circulation_stall_;  // Stall watch of that side (swarm::circulation_after_stall).
-  int goal_index_ = 0;
-  double goal_entered_t_s_ = -1.0;  // When we entered the current goal's radius (-1: outside).
-  double goal_closest_m_ = 0.0;     // Our closest estimated distance to it since then, m,
-  double goal_closer_t_s_ = -1.0;   // and when it last improved by 0.1 m, s.
-  bool dwelt(double t_s) const;     // The dwell at the current (intermediate) goal is over.
-  bool final_reached_ = false;
-  Command command_;
-  ModelTrace trace_;
+  OwnStateStage own_state_;
+  NeighborPerception neighbors_;
+  ObstaclePerception obstacles_;
+  Mission mission_;
+  SwarmModelStage model_;
+  CommandShaping shaping_;
+  std::optional<Supervisor> supervisor_;
   std::unique_ptr<FlightStack> flight_;  // Full flight level.
-  OwnState own_;                         // This tick's own state (frame.own, or the estimate).
+  std::vector<Vec3> scan_neighbors_H_;   // Scratch: the neighbors at a scan's time, in H.
+  Command command_;
 };
 
 }  // namespace uvswarm::agent
