@@ -111,7 +111,7 @@ int fig6(const FigureDataOptions& opt) {
                      {"obstacles", simulator.onboard(0).lidar_extractor() ? "lidar" : "known"}};
   j["flight"] = simulator.onboard(0).flight_stack() ? "full" : "kinematic";
   j["obstacle_radius_m"] = simulator.onboard(0).config().model.obstacle_radius_m;
-  j["obstacle_margin_m"] = simulator.onboard(0).config().obstacle_margin_m;
+  j["obstacle_margin_m"] = simulator.onboard(0).config().obstacles.margin_m;
   j["rate_hz"] = simulator.onboard(0).config().model.rate_hz;
   j["world"] = sim::world_json(sc);
   j["trajectory"] = traj;  // [t, x, y, z, yaw] at 10 Hz (truth)

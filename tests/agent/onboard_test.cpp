@@ -277,7 +277,7 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry) {
 AgentConfig base_config() {
   AgentConfig c;
   c.model = swarm::ModelParams{};  // Unit weights, kNeighbor, R_n = 8, R_o = 5, lambda = 10, v_m = 2.
-  c.base_rate_hz = 100.0;
+  c.own_state.base_rate_hz = 100.0;
   return c;
 }
 
@@ -323,7 +323,7 @@ TEST(Onboard, MovesTowardAFarNeighbor) {
 TEST(Onboard, MinAltitudeFloorsTheCommandedDescent) {
   auto vz_at = [](double floor_m, double z_m) {
     AgentConfig c = base_config();
-    c.min_altitude_m = floor_m;
+    c.shaping.min_altitude_m = floor_m;
     Onboard ob(c);
     SensorFrame f = frame_at(0.0, OwnState{{0, 0, z_m}, {0, 0, 0}, 0.0});
     f.neighbors_updated = true;
@@ -357,8 +357,8 @@ TEST(Onboard, VelocityCommandNeverExceedsMaxSpeed) {
   cfg.model.max_speed_mps = 1.5;
   cfg.model.goal_weight = 5.0;
   cfg.model.obstacle_weight = 8.0;
-  cfg.base_rate_hz = 10.0;  // One model step per frame.
-  cfg.goals_W = {{30, 0, 0}};
+  cfg.own_state.base_rate_hz = 10.0;  // One model step per frame.
+  cfg.mission.goals_W = {{30, 0, 0}};
   Onboard ob(cfg);
   double max_norm = 0.0;
   for (int k = 0; k < 200; ++k) {
@@ -383,9 +383,9 @@ TEST(Onboard, VelocityCommandNeverExceedsMaxSpeed) {
 
 TEST(Onboard, GoalSequenceAdvancesWithinGoalRadius) {
   AgentConfig cfg = base_config();
-  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
-  cfg.goal_radius_m = 3.0;
-  cfg.goal_dwell_s = 0.0;  // Move on as soon as the goal is within the radius (dwell: next test).
+  cfg.mission.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.mission.goal_radius_m = 3.0;
+  cfg.mission.goal_dwell_s = 0.0;  // Move on as soon as the goal is within the radius (dwell: next test).
   Onboard ob(cfg);
   const double yaw = 1.0;  // The heading must not change where the goal is in W.
   // 1) At the origin, 10 m from goal 0: heading to it. f_n = (2/10)(1,0,0)_W, lambda |f| = 2 = v_m.
@@ -409,10 +409,10 @@ TEST(Onboard, GoalSequenceAdvancesWithinGoalRadius) {
 // Two goals, (10, 0, 0) then (10, 10, 0), radius 3 m, the model at 10 Hz: the goal-sequence tests.
 AgentConfig two_goal_config(double dwell_s) {
   AgentConfig cfg = base_config();
-  cfg.goals_W = {{10, 0, 0}, {10, 10, 0}};
-  cfg.goal_radius_m = 3.0;
-  cfg.goal_dwell_s = dwell_s;
-  cfg.base_rate_hz = 10.0;
+  cfg.mission.goals_W = {{10, 0, 0}, {10, 10, 0}};
+  cfg.mission.goal_radius_m = 3.0;
+  cfg.mission.goal_dwell_s = dwell_s;
+  cfg.own_state.base_rate_hz = 10.0;
   return cfg;
 }
 
@@ -471,7 +471,7 @@ TEST(Onboard, GoalMarginGatesEnteringButTheDwellHoldsWithinTheFullRadius) {
   // goes on within 3 m (a UAV at the edge of the crowd at a goal stays counted while it jostles), and
   // only leaving the 3 m restarts it.
   AgentConfig cfg = two_goal_config(0.25);
-  cfg.goal_margin_m = 1.0;
+  cfg.mission.goal_margin_m = 1.0;
   Onboard ob(cfg);
   const OwnState deep{{8.5, 0, 0}, {0, 0, 0}, 0.0};   // 1.5 m from goal 0: inside the margin
   const OwnState edge{{7.5, 0, 0}, {0, 0, 0}, 0.0};   // 2.5 m: within the radius, not the margin
@@ -502,8 +502,8 @@ TEST(Onboard, ModelRunsAtItsOwnRate) {
   // (y = t), so the goal direction, hence f, changes at every model step: the trace must change
   // exactly at t = 0, 0.1, 0.2, ... and stay bit-identical in between.
   AgentConfig cfg = base_config();
-  cfg.goals_W = {{10, 0, 0}};
-  cfg.goal_radius_m = 0.5;
+  cfg.mission.goals_W = {{10, 0, 0}};
+  cfg.mission.goal_radius_m = 0.5;
   Onboard ob(cfg);
   Vec3 last_f = Vec3::Constant(std::nan(""));
   Vec3 last_v = last_f;
@@ -535,8 +535,8 @@ TEST(Onboard, ObstaclesBecomeVirtualParticlesAndPersist) {
   // 0.05 m away on the right side: r' = 0.2 - 0.05 = 0.15, x = (1 - 0.75) c = (0.05,0,0),
   // v = 0.75 (0,2,0) = (0,1.5,0); it still pushes the agent out, along -x.
   AgentConfig cfg = base_config();
-  cfg.base_rate_hz = 10.0;
-  cfg.obstacle_margin_m = 0.0;
+  cfg.own_state.base_rate_hz = 10.0;
+  cfg.obstacles.margin_m = 0.0;
   Onboard ob(cfg);
   const OwnState own{{0, 0, 0}, {1, 2, 0}, 0.0};
   SensorFrame f = frame_at(0.0, own);
@@ -565,7 +565,7 @@ TEST(Onboard, ObstacleMarginInflatesObstacles) {
   // v = (1.5/4)(0,2,0) = (0,0.75,0). Line n = (0,1,0) at distance 3 -> moved 0.5 toward us:
   // p = (0,-2.5,0), x = (0,-2.5,0), v = (1,0,0)/2.5 = (0.4,0,0).
   AgentConfig cfg = base_config();
-  cfg.obstacle_margin_m = 0.5;
+  cfg.obstacles.margin_m = 0.5;
   Onboard ob(cfg);
   SensorFrame f = frame_at(0.0, OwnState{{0, 0, 0}, {1, 2, 0}, 0.0});
   f.obstacles_updated = true;
@@ -579,8 +579,8 @@ TEST(Onboard, ObstacleMarginInflatesObstacles) {
 
 TEST(Onboard, LostNeighborIsForgotten) {
   AgentConfig cfg = base_config();
-  cfg.base_rate_hz = 10.0;
-  cfg.tracker.timeout_s = 1.0;
+  cfg.own_state.base_rate_hz = 10.0;
+  cfg.neighbors.tracker.timeout_s = 1.0;
   Onboard ob(cfg);
   SensorFrame f = frame_at(0.0, OwnState{});
   f.neighbors_updated = true;
@@ -637,7 +637,7 @@ uvswarm::lidar::LaserScan scan_of_circle(double t_s, const Vec3& c_H, double rad
 
 TEST(Onboard, LidarScansBecomeVirtualParticlesAndGarbageIsHeldThenDropped) {
   AgentConfig cfg = base_config();
-  cfg.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
+  cfg.obstacles.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
   Onboard ob(cfg);
   SensorFrame f = frame_at(0.0, OwnState{{0, 0, 3}, {0, 0, 0}, 0.0});
   f.scan = scan_of_circle(0.0, {2.0, 0.0, 0.0}, 0.3);
@@ -658,7 +658,7 @@ TEST(Onboard, LidarScansBecomeVirtualParticlesAndGarbageIsHeldThenDropped) {
 
 TEST(Onboard, LidarReturnsOfATrackedNeighborAreNotObstacles) {
   AgentConfig cfg = base_config();
-  cfg.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
+  cfg.obstacles.lidar = std::make_shared<const uvswarm::lidar::ExtractorParams>();
   Onboard ob(cfg);
   SensorFrame f = frame_at(0.0, OwnState{{0, 0, 3}, {0, 0, 0}, 0.0});
   f.neighbors_updated = true;

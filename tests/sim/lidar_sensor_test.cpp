@@ -71,7 +71,7 @@ TEST(LidarSensor, ATiltedBodyTiltsTheScanPlaneAndTheExtractionUndoesIt) {
   EXPECT_NEAR(scan.ranges_m[beam_at(0.0)], 4.5 / std::cos(pitch), 1e-4);
   EXPECT_NEAR(scan.ranges_m[beam_at(M_PI)], 3.9 / std::cos(pitch), 1e-4);
 
-  lidar::Extractor ex(*s.swarm.agent.lidar);
+  lidar::Extractor ex(*s.swarm.agent.obstacles.lidar);
   auto trunk_x = [&](double told_pitch) {
     ex.extract(scan, 0.0, told_pitch, 3.0, {});
     double best = 1e9;
@@ -104,8 +104,8 @@ TEST(LidarSensor, ScenarioKeysAreCheckedAndReachTheParts) {
   sim.step();
   EXPECT_EQ(sim.sensor_frame(0).scan.ranges_m.size(), 720u);
   EXPECT_EQ(sim.sensor_frame(0).scan.range_max_m, 10.0);
-  ASSERT_TRUE(s.swarm.agent.lidar);
-  EXPECT_EQ(s.swarm.agent.lidar->circle_method, lidar::CircleMethod::kChord);
+  ASSERT_TRUE(s.swarm.agent.obstacles.lidar);
+  EXPECT_EQ(s.swarm.agent.obstacles.lidar->circle_method, lidar::CircleMethod::kChord);
   try {
     load_scenario(write_scenario("lidar_pair", kPair), {"perception.obstacles.lidar.beam=720"});
     FAIL() << "no error";

@@ -60,7 +60,7 @@ TEST(Scenario, EveryShippedScenarioLoads) {
     EXPECT_EQ(static_cast<int>(s.swarm.start.positions_W.size()), s.swarm.count);
     EXPECT_FALSE(s.swarm.goals_W.empty()) << "every shipped scenario flies somewhere";
     EXPECT_GT(s.swarm.goal_radius_m, 0.0);
-    EXPECT_EQ(s.swarm.agent.goals_W, s.swarm.goals_W);
+    EXPECT_EQ(s.swarm.agent.mission.goals_W, s.swarm.goals_W);
     if (s.forest_requested > 0) {
       EXPECT_FALSE(s.world.cylinders.empty());
     }
@@ -81,16 +81,16 @@ TEST(Scenario, PaperScenariosDefaultToTheCompleteSystem) {
 
 TEST(Scenario, MinAltitudeAndSensorMountsDefaultOffAndReachTheAgent) {
   const Scenario full = load_scenario(kForest9, {});
-  EXPECT_EQ(full.swarm.agent.min_altitude_m, 0.0);
+  EXPECT_EQ(full.swarm.agent.shaping.min_altitude_m, 0.0);
   EXPECT_FALSE(full.neighbors.uvdar.body_fixed);  // Level mounts (docs/uvdar.md, docs/lidar.md).
   EXPECT_FALSE(full.obstacles.lidar.body_fixed);
-  EXPECT_FALSE(full.swarm.agent.uvdar_body_fixed);
-  EXPECT_FALSE(full.swarm.agent.lidar_body_fixed);
+  EXPECT_FALSE(full.swarm.agent.neighbors.uvdar_body_fixed);
+  EXPECT_FALSE(full.swarm.agent.obstacles.lidar_body_fixed);
   const Scenario set = load_scenario(kForest9, {"swarm.min_altitude=2.5", "perception.neighbors.uvdar.body_fixed=true",
                                                 "perception.obstacles.lidar.body_fixed=true"});
-  EXPECT_EQ(set.swarm.agent.min_altitude_m, 2.5);
-  EXPECT_TRUE(set.neighbors.uvdar.body_fixed && set.swarm.agent.uvdar_body_fixed);
-  EXPECT_TRUE(set.obstacles.lidar.body_fixed && set.swarm.agent.lidar_body_fixed);
+  EXPECT_EQ(set.swarm.agent.shaping.min_altitude_m, 2.5);
+  EXPECT_TRUE(set.neighbors.uvdar.body_fixed && set.swarm.agent.neighbors.uvdar_body_fixed);
+  EXPECT_TRUE(set.obstacles.lidar.body_fixed && set.swarm.agent.obstacles.lidar_body_fixed);
   EXPECT_THROW(load_scenario(kForest9, {"swarm.min_altitude=-1"}), world::InputError);
 }
 
@@ -175,7 +175,7 @@ TEST(Scenario, ExplicitObstaclesAndPositionsAreRead) {
   EXPECT_EQ(s.swarm.start.positions_W[1], Vec3(0, 3, 5));
   ASSERT_EQ(s.swarm.goals_W.size(), 2u);
   EXPECT_EQ(s.swarm.goal_radius_m, 2.5);
-  EXPECT_EQ(s.swarm.agent.goal_radius_m, 2.5);
+  EXPECT_EQ(s.swarm.agent.mission.goal_radius_m, 2.5);
 }
 
 // ---- Errors -----------------------------------------------------------------------------------
@@ -264,37 +264,37 @@ TEST(Scenario, UvdarLevelsConfigureTheOnboardPipeline) {
                                                           "    uvdar: {blink: frequency, frame_drop: 0.2, sun_azimuth: 1.0}\n");
   const Scenario s = load_scenario(path, {});
   EXPECT_EQ(s.neighbors.model, NeighborModel::kUvdar);
-  ASSERT_TRUE(s.swarm.agent.uvdar != nullptr);
-  EXPECT_EQ(s.swarm.agent.uvdar->codebook.mode, uvdar::BlinkMode::kFrequency);
+  ASSERT_TRUE(s.swarm.agent.neighbors.uvdar != nullptr);
+  EXPECT_EQ(s.swarm.agent.neighbors.uvdar->codebook.mode, uvdar::BlinkMode::kFrequency);
   EXPECT_EQ(s.neighbors.uvdar.frame_drop, 0.2);
   EXPECT_TRUE(s.neighbors.uvdar.sun);
   EXPECT_EQ(s.neighbors.uvdar.led_layout.name, "quadrotor");
   // Without UVDAR the agent has no pipeline.
-  EXPECT_FALSE(load_scenario(kOpen4, {"perception.neighbors.model=noisy"}).swarm.agent.uvdar != nullptr);
-  EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.uvdar != nullptr);
+  EXPECT_FALSE(load_scenario(kOpen4, {"perception.neighbors.model=noisy"}).swarm.agent.neighbors.uvdar != nullptr);
+  EXPECT_TRUE(load_scenario(kOpen4, {"perception.neighbors.model=uvdar-points"}).swarm.agent.neighbors.uvdar != nullptr);
 }
 
 TEST(Scenario, UvdarRangingOptionsReachTheOnboardPipeline) {
   const Scenario d = load_scenario(kOpen4, {"perception.neighbors.model=uvdar"});
-  ASSERT_TRUE(d.swarm.agent.uvdar != nullptr);
+  ASSERT_TRUE(d.swarm.agent.neighbors.uvdar != nullptr);
   const uvdar::RangingParams def;
-  EXPECT_EQ(d.swarm.agent.uvdar->ranging.yaw_hypotheses, def.yaw_hypotheses);
-  EXPECT_FALSE(d.swarm.agent.uvdar_filter.decisive_reset);
-  EXPECT_TRUE(d.swarm.agent.uvdar->ranging.refine_yaw);
+  EXPECT_EQ(d.swarm.agent.neighbors.uvdar->ranging.yaw_hypotheses, def.yaw_hypotheses);
+  EXPECT_FALSE(d.swarm.agent.neighbors.uvdar_filter.decisive_reset);
+  EXPECT_TRUE(d.swarm.agent.neighbors.uvdar->ranging.refine_yaw);
   const Scenario s = load_scenario(kOpen4, {"perception.neighbors.model=uvdar", "perception.neighbors.uvdar.yaw_grid=144",
                                             "perception.neighbors.uvdar.border_margin=8", "perception.neighbors.uvdar.outlier=1",
                                             "perception.neighbors.uvdar.unexplained_missing=0.05",
                                             "perception.neighbors.uvdar.misfit_to_bearing=true",
                                             "perception.neighbors.uvdar.decisive_reset=true",
                                             "perception.neighbors.uvdar.refine_yaw=false"});
-  const uvdar::RangingParams& r = s.swarm.agent.uvdar->ranging;
+  const uvdar::RangingParams& r = s.swarm.agent.neighbors.uvdar->ranging;
   EXPECT_EQ(r.yaw_hypotheses, 144);
   EXPECT_EQ(r.border_margin_px, 8.0);
   EXPECT_EQ(r.outlier_px, 1.0);
   EXPECT_EQ(r.unexplained_missing_weight, 0.05);
   EXPECT_TRUE(r.misfit_to_bearing);
   EXPECT_FALSE(r.refine_yaw);
-  EXPECT_TRUE(s.swarm.agent.uvdar_filter.decisive_reset);
+  EXPECT_TRUE(s.swarm.agent.neighbors.uvdar_filter.decisive_reset);
 }
 
 TEST(ScenarioErrors, UvdarSettingsAreChecked) {
@@ -383,7 +383,7 @@ TEST(ScenarioOverrides, SigmaRAndModelApply) {
   EXPECT_EQ(s.neighbors.sigma_r_m, 0.25);
   EXPECT_EQ(s.neighbors.dropout, 0.1);
   EXPECT_EQ(s.neighbors.latency_s, 0.05);
-  EXPECT_EQ(s.swarm.agent.own_history_s, 0.05 + 0.5) << "own history covers the latency";
+  EXPECT_EQ(s.swarm.agent.own_state.history_s, 0.05 + 0.5) << "own history covers the latency";
   EXPECT_EQ(load_scenario(kOpen4, {}).neighbors.sigma_r_m, 0.0);
 }
 
@@ -413,8 +413,8 @@ TEST(ScenarioOverrides, ModelKeysApply) {
   EXPECT_EQ(stall.swarm.agent.model.circulation_stall_time_s, 0.0);
   EXPECT_EQ(stall.swarm.agent.model.circulation_stall_distance_m, 3.0);
   const Scenario tracker = load_scenario(kOpen4, {"swarm.tracker.alpha=1", "swarm.tracker.beta=1"});
-  EXPECT_EQ(tracker.swarm.agent.tracker.alpha, 1.0);
-  EXPECT_EQ(tracker.swarm.agent.tracker.beta, 1.0);
+  EXPECT_EQ(tracker.swarm.agent.neighbors.tracker.alpha, 1.0);
+  EXPECT_EQ(tracker.swarm.agent.neighbors.tracker.beta, 1.0);
 }
 
 TEST(ScenarioOverrides, SeedArgumentReplacesTheFilesSeed) {

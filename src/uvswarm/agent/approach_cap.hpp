@@ -1,4 +1,4 @@
-// The full flight level's approach-speed cap (FlightStackConfig::approach_decel_fraction), as a pure
+// The full flight level's approach-speed cap (ShapingParams::approach_decel_mps2), as a pure
 // function of what the agent perceives: the model's velocity toward each perceived obstacle is capped
 // so that braking at `decel_mps2` after `latency_s` stops `clearance_m` from its surface, and the
 // approach toward each neighbor so that two UAVs running the same rule stop `neighbor_clearance_m`

@@ -57,20 +57,6 @@ struct FlightStackConfig {
   /// The MPC's reference follows the model's velocity for at most this long, then holds (see the file
   /// comment), s (> 0).
   double trajectory_lead_s = 0.7;
-  /// Onboard inflates perceived obstacles by this times the horizontal braking distance v²/(2 a_max)
-  /// on top of AgentConfig::obstacle_margin_m (>= 0; 0: off).
-  double braking_margin_factor = 0.0;
-  /// Approach-speed limit: the model's horizontal velocity toward each perceived obstacle is capped
-  /// so that, braking at this fraction of a_max after `approach_latency_s`, the UAV stops
-  /// `approach_clearance_m` from the obstacle's surface (tangential motion is untouched, so gaps stay
-  /// open). 0: off. Onboard::run_model; docs/flight.md, "Integration".
-  double approach_decel_fraction = 0.5;
-  double approach_latency_s = 0.3;          ///< s (>= 0).
-  double approach_clearance_m = 0.8;        ///< m (>= 0).
-  /// The same for neighbors: the approach toward each is capped (agent::cap_approach: each UAV sheds
-  /// half of the excess closing speed, a neighbor's retreat counting as no room) so that two stop this
-  /// far apart, m (0: neighbors not capped).
-  double approach_neighbor_clearance_m = 1.6;
 };
 
 enum class FlightPhase { kGround, kTakeoff, kSwarm, kLanding, kLanded };

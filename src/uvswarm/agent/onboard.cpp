@@ -2,65 +2,16 @@
 
 namespace uvswarm::agent {
 
-namespace {
-
-// The stages' parameters from the agent's configuration.
-OwnStateParams own_state_params(const AgentConfig& c) { return {c.own_history_s, c.base_rate_hz}; }
-
-NeighborPerceptionParams neighbor_params(const AgentConfig& c) {
-  NeighborPerceptionParams p;
-  p.tracker = c.tracker;
-  p.uvdar = c.uvdar;
-  p.uvdar_filter = c.uvdar_filter;
-  p.uvdar_rate_hz = c.uvdar_rate_hz;
-  p.uvdar_coast_s = c.uvdar_coast_s;
-  p.uvdar_body_fixed = c.uvdar_body_fixed;
-  return p;
-}
-
-ObstaclePerceptionParams obstacle_params(const AgentConfig& c) {
-  ObstaclePerceptionParams p;
-  p.margin_m = c.obstacle_margin_m;
-  if (c.flight) {
-    p.braking_margin_factor = c.flight->braking_margin_factor;
-    p.braking_decel_mps2 = c.flight->constraints.horizontal.a_max;
-  }
-  p.lidar = c.lidar;
-  p.lidar_hold_s = c.lidar_hold_s;
-  p.lidar_body_fixed = c.lidar_body_fixed;
-  return p;
-}
-
-MissionParams mission_params(const AgentConfig& c) {
-  return {c.goals_W, c.goal_radius_m, c.goal_margin_m, c.goal_dwell_s, c.takeoff_altitude_m};
-}
-
-ShapingParams shaping_params(const AgentConfig& c) {
-  ShapingParams p;
-  if (c.flight && c.flight->approach_decel_fraction > 0.0) {
-    const FlightStackConfig& fc = *c.flight;
-    p.approach_decel_mps2 = fc.approach_decel_fraction * fc.constraints.horizontal.a_max;
-    p.approach_latency_s = fc.approach_latency_s;
-    p.approach_clearance_m = fc.approach_clearance_m;
-    p.approach_neighbor_clearance_m = fc.approach_neighbor_clearance_m;
-  }
-  p.altitude_band_m = c.altitude_band_m;
-  p.min_altitude_m = c.min_altitude_m;
-  return p;
-}
-
-}  // namespace
-
 Onboard::Onboard(AgentConfig config)
     : config_(std::move(config)),
-      own_state_(own_state_params(config_)),
-      neighbors_(neighbor_params(config_), config_.model),
-      obstacles_(obstacle_params(config_)),
-      mission_(mission_params(config_)),
+      own_state_(config_.own_state),
+      neighbors_(config_.neighbors, config_.model),
+      obstacles_(config_.obstacles),
+      mission_(config_.mission),
       model_(config_.model),
-      shaping_(shaping_params(config_), config_.model) {
+      shaping_(config_.shaping, config_.model) {
   if (config_.supervisor) supervisor_.emplace(*config_.supervisor, config_.radio_id);
-  if (config_.flight) flight_ = std::make_unique<FlightStack>(*config_.flight, config_.takeoff_altitude_m);
+  if (config_.flight) flight_ = std::make_unique<FlightStack>(*config_.flight, config_.mission.takeoff_altitude_m);
   scan_neighbors_H_.reserve(64);
 }
 

@@ -35,68 +35,22 @@
 
 namespace uvswarm::agent {
 
-/// Configuration of one agent, fixed at construction.
+/// Configuration of one agent, fixed at construction, grouped by stage.
 struct AgentConfig {
-  swarm::ModelParams model;        ///< The swarming model.
-  std::vector<Vec3> goals_W;       ///< Goal sequence in the odometry frame (may be empty), m.
-  double goal_radius_m = 3.0;      ///< A goal counts as reached within this distance, m (> 0).
-  /// A goal is entered only once the own estimate is this much inside goal_radius_m (its navigation
-  /// error: with GNSS the estimate is metres off, and the goal counts from the truth), m (>= 0).
-  double goal_margin_m = 0.0;
-  /// Time from entering a goal before moving on to the next, s (>= 0), spent within goal_radius_m (not
-  /// less the margin: a UAV at the edge of the crowd at the goal stays counted while it jostles; leaving
-  /// the radius restarts it): the UAVs behind get there too before the first one leaves. At the last
-  /// goal (then the UAV lands, at the full flight level) the dwell is within the margin. At an
-  /// intermediate goal the dwell lasts on while we still get closer (by 0.1 m within the last third
-  /// of it; at most three times as long): a UAV still on its way in goes on in, deeper than its
-  /// estimate's error at best. (At the last goal, not: UAVs hovering on in the crowd there came closer,
-  /// forest_9 seed 29 1.39 m against 1.75.)
-  double goal_dwell_s = 3.0;
-  TrackerParams tracker;           ///< Neighbor tracking.
-  double obstacle_margin_m = 0.0;  ///< Obstacles are inflated by this much (the UAV's own radius) before
-                                   ///< they become virtual particles, m (>= 0).
-  /// Altitude band: the commanded velocity never takes the UAV further than this above or below the
-  /// current goal's altitude, m (0: off). UVDAR sees neighbors only within about +-50 deg of the
-  /// horizon (LED cones, lens, propellers), so a swarm that stacks vertically goes blind.
-  double altitude_band_m = 0.0;
-  /// Floor: while swarming, the commanded velocity never takes the UAV below this height above the
-  /// ground (its own altitude estimate), m (0: off). The 3D model spreads a swarm vertically; a UAV
-  /// pushed to a few decimetres can no longer tell a trunk from the ground in its tilted laser scan.
-  double min_altitude_m = 0.0;
-  /// How the sensors are mounted: fixed to the body (true: their measurements are tilted with it and
-  /// taken to H with the own AHRS tilt, OwnState::R_HB) or on a level, stabilized mount (false).
-  bool uvdar_body_fixed = false;
-  bool lidar_body_fixed = false;
+  OwnStateParams own_state;            ///< 1. Own state.
+  NeighborPerceptionParams neighbors;  ///< 2. Neighbor perception.
+  ObstaclePerceptionParams obstacles;  ///< 3. Obstacle perception.
+  MissionParams mission;               ///< 4. Mission.
+  swarm::ModelParams model;            ///< 5. The swarming model.
+  ShapingParams shaping;               ///< 6. Command shaping.
+  /// 7. The full flight level: SensorFrame::flight goes through this agent's estimator (its estimate is
+  /// the own state; SensorFrame::own is unused), the shaped command through the MPC, SO(3) and
+  /// autopilot to Command::throttle; take-off first, landing after the final goal (flight_stack.hpp).
+  /// Shared and immutable, like NeighborPerceptionParams::uvdar. Null: the kinematic level.
+  std::shared_ptr<const FlightStackConfig> flight;
   /// The optional collision-avoidance supervisor (communicates; full flight only): set to turn it on.
   std::optional<SupervisorParams> supervisor;
   int radio_id = -1;  ///< This UAV's priority in the supervisor's messages (the simulator: its index).
-  double own_history_s = 1.0;      ///< Own states kept to place delayed detections, s (>= 0).
-  double base_rate_hz = 100.0;     ///< Rate at which `step` is called, Hz (> 0).
-  /// UVDAR onboard (the uvdar and uvdar-points levels): the frames in SensorFrame::uv go through
-  /// this pipeline, its fixes through `uvdar_filter`, and the filter's confirmed tracks are the
-  /// neighbors. Without it, SensorFrame::neighbors and `tracker` are used.
-  /// Shared and immutable: every agent of a swarm uses the same one, and a pointer keeps the per-agent
-  /// state small (an inline config of ~1 KB per agent made the 1000-UAV tick 1.5x slower).
-  std::shared_ptr<const uvdar::PipelineConfig> uvdar;
-  uvdar::FilterParams uvdar_filter;
-  double uvdar_rate_hz = 10.0;     ///< Rate of UVDAR fixes (lambda), Hz (> 0).
-  /// A UVDAR track not refreshed is extrapolated with its velocity for at most this long, then held
-  /// where it was last believed to be (until the filter's timeout drops it), s (>= 0): a neighbor
-  /// hidden by a trunk or the own propellers stays an obstacle without drifting away on a noisy velocity.
-  double uvdar_coast_s = 0.5;
-  /// 2D laser onboard (the lidar obstacle level): every fresh SensorFrame::scan goes through this
-  /// extraction, and its circles and segments are the obstacles (SensorFrame::circles/lines unused).
-  /// Shared and immutable, like `uvdar`.
-  std::shared_ptr<const lidar::ExtractorParams> lidar;
-  /// A garbage scan (lidar::ScanStats::garbage) keeps the previous scan's obstacles for at most this
-  /// long, then they are dropped, s (>= 0).
-  double lidar_hold_s = 0.5;
-  /// The full flight level: SensorFrame::flight goes through this agent's estimator (its estimate is the
-  /// own state; SensorFrame::own is unused), the model's command through the MPC, SO(3) and autopilot
-  /// to Command::throttle; take-off first, landing after the final goal (agent/flight_stack.hpp).
-  /// Shared and immutable, like `uvdar`. Null: the kinematic level.
-  std::shared_ptr<const FlightStackConfig> flight;
-  double takeoff_altitude_m = 5.0;  ///< Full flight: the height to climb to before swarming (the start altitude), m.
 };
 
 class Onboard {

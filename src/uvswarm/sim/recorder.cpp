@@ -173,7 +173,7 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                          {"range_finder", s.flight.range_finder}, {"rate_hz", 1.0 / s.dt_s},
                          {"took_off", f.took_off}, {"takeoff_time_max_s", f.takeoff_time_max_s},
                          {"land", s.flight.land}, {"landed", f.landed},
-                         {"min_altitude_m", s.swarm.agent.min_altitude_m},
+                         {"min_altitude_m", s.swarm.agent.shaping.min_altitude_m},
                          {"collision_avoidance", s.flight.collision_avoidance},
                          {"radio_messages", f.radio_messages}, {"avoidance_manoeuvres", f.avoidance_manoeuvres},
                          {"estimator_rmse_m", f.estimator_rmse_m},
@@ -188,7 +188,7 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
   if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints)
     j["uvdar"] = {{"cameras", s.neighbors.uvdar.cameras}, {"blink", uvdar::to_string(s.neighbors.uvdar.blink)},
                   {"frames", r.uv_frames}, {"frames_lost", r.uv_frames_lost}, {"frames_with_sun", r.uv_frames_with_sun},
-                  {"altitude_band_m", s.swarm.agent.altitude_band_m}, {"body_fixed", s.neighbors.uvdar.body_fixed}};
+                  {"altitude_band_m", s.swarm.agent.shaping.altitude_band_m}, {"body_fixed", s.neighbors.uvdar.body_fixed}};
   if (s.obstacles.model == ObstacleModel::kLidar)
     j["lidar"] = {{"beams", s.obstacles.lidar.scanner.beams}, {"body_fixed", s.obstacles.lidar.body_fixed}, {"scans", r.lidar.scans},
                   {"scan_warnings", r.lidar.garbage_scans}, {"injected_garbage", r.lidar_injected_garbage},

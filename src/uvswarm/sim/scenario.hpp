@@ -82,7 +82,7 @@ struct LidarSettings {
   /// Full flight: the laser fixed to the tilting body (true: the scan plane is B's xy plane), or level
   /// on a stabilized mount (false, the default: docs/lidar.md, "The scanner").
   bool body_fixed = false;
-  lidar::ExtractorParams extraction;   ///< The onboard extraction (copied into AgentConfig::lidar).
+  lidar::ExtractorParams extraction;   ///< The onboard extraction (copied into AgentConfig::obstacles.lidar).
 };
 
 struct ObstaclePerception {
@@ -104,8 +104,8 @@ struct FlightParams {
   bool range_finder = true;            ///< The UAVs carry a height range finder (else z from GNSS).
   bool land = true;                    ///< Land after the final goal was reached and dwelt at.
   double trajectory_lead_s = 0.7;      ///< The MPC's reference follows the model's velocity this long, s (agent/flight_stack.hpp).
-  double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/flight_stack.hpp).
-  double approach_decel = 0.5;         ///< Approach-speed cap toward obstacles and neighbors: braking at this x a_max (0: off; agent/flight_stack.hpp).
+  double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/obstacle_perception.hpp).
+  double approach_decel = 0.5;         ///< Approach-speed cap toward obstacles and neighbors: braking at this x a_max (0: off; agent/command_shaping.hpp).
   /// The decentralized collision-avoidance supervisor (agent/collision_supervisor.hpp). It
   /// communicates (the UAVs broadcast their predicted positions), so it is off unless a scenario
   /// says so; the summary reports "communication": true when it is on. Full flight only.
@@ -127,7 +127,7 @@ struct SwarmSpec {
   std::vector<Vec3> goals_W;             ///< Goal sequence shared by every UAV, m.
   double goal_radius_m = 0.0;            ///< Per-UAV goal radius, m; set from the swarm size when 0.
   double body_radius_m = 0.4;            ///< Radius of one UAV's body for collisions, m (> 0).
-  agent::AgentConfig agent;              ///< Onboard software (model, tracker); goals filled in from above.
+  agent::AgentConfig agent;              ///< Onboard software, by stage (scenario_yaml.cpp: resolve_agent_config).
 };
 
 struct OutputSpec {

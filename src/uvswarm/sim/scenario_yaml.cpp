@@ -161,21 +161,24 @@ void read_swarm(MapReader& r, Scenario& s) {
   if (r.has("goal")) sw.goals_W.push_back(r.vec3("goal", {0, 0, 0}));
   else sw.goals_W = r.vec3_list("goals");
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
-  sw.agent.goal_dwell_s = r.number("goal_dwell", sw.agent.goal_dwell_s, 0.0, kInf);
-  sw.agent.goal_margin_m = r.number("goal_margin", -1.0, 0.0, kInf);  // -1: the flight level's default (resolved later)
-  if (!r.has("goal_margin")) sw.agent.goal_margin_m = -1.0;
-  sw.agent.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
-  if (!r.has("altitude_band")) sw.agent.altitude_band_m = -1.0;
-  sw.agent.min_altitude_m = r.number("min_altitude", 0.0, 0.0, kInf);
+  // The onboard software's keys of this section, into their stages (the rest: resolve_agent_config).
+  agent::AgentConfig& ag = sw.agent;
+  ag.mission.goal_dwell_s = r.number("goal_dwell", ag.mission.goal_dwell_s, 0.0, kInf);
+  ag.mission.goal_margin_m = r.number("goal_margin", -1.0, 0.0, kInf);  // -1: the flight level's default (resolved later)
+  if (!r.has("goal_margin")) ag.mission.goal_margin_m = -1.0;
+  ag.shaping.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
+  if (!r.has("altitude_band")) ag.shaping.altitude_band_m = -1.0;
+  ag.shaping.min_altitude_m = r.number("min_altitude", 0.0, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
   bool printed = false;
-  sw.agent.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);
+  ag.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);
   // The printed model sees obstacles as they are; the tuned one keeps a margin.
-  sw.agent.obstacle_margin_m = r.number("obstacle_margin", printed ? 0.0 : kDefaultObstacleMargin_m, 0.0, kInf);
+  ag.obstacles.margin_m = r.number("obstacle_margin", printed ? 0.0 : kDefaultObstacleMargin_m, 0.0, kInf);
   if (auto t = r.map("tracker")) {
-    sw.agent.tracker.alpha = t->number("alpha", sw.agent.tracker.alpha, 0.0, 1.0, kExclusive);
-    sw.agent.tracker.beta = t->number("beta", sw.agent.tracker.beta, 0.0, 2.0, kExclusive);
-    sw.agent.tracker.timeout_s = t->number("timeout", sw.agent.tracker.timeout_s, 0.0, kInf, kExclusive);
+    agent::TrackerParams& tr = ag.neighbors.tracker;
+    tr.alpha = t->number("alpha", tr.alpha, 0.0, 1.0, kExclusive);
+    tr.beta = t->number("beta", tr.beta, 0.0, 2.0, kExclusive);
+    tr.timeout_s = t->number("timeout", tr.timeout_s, 0.0, kInf, kExclusive);
     t->finish();
   }
   r.finish();
@@ -358,6 +361,75 @@ std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed
   return out;
 }
 
+// The onboard software's configuration, stage by stage, from the rest of the scenario (read_swarm reads
+// the swarm section's own keys into it; the simulator sets each UAV's take-off altitude and radio id).
+void resolve_agent_config(Scenario& s, MapReader& r) {
+  agent::AgentConfig& ag = s.swarm.agent;
+  const bool uvdar_level = s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints;
+  std::shared_ptr<agent::FlightStackConfig> fc;
+  if (s.flight.model == FlightModel::kFull) {
+    fc = std::make_shared<agent::FlightStackConfig>();
+    fc->airframe = s.flight.airframe;
+    fc->constraints = s.flight.constraints == "slow"   ? flight::ConstraintSet::slow()
+                      : s.flight.constraints == "fast" ? flight::ConstraintSet::fast()
+                                                       : flight::ConstraintSet::medium();
+    fc->estimator.altitude_from_range = s.flight.range_finder;
+    fc->dt_s = s.dt_s;
+    fc->model_period_s = 1.0 / ag.model.rate_hz;
+    fc->land = s.flight.land;
+    fc->trajectory_lead_s = s.flight.trajectory_lead_s;
+  }
+
+  // 1. Own state: one per tick, kept for the longest delay of a detection (UVDAR's: at least 1 s).
+  ag.own_state.base_rate_hz = 1.0 / s.dt_s;
+  ag.own_state.history_s = s.neighbors.latency_s + 0.5;
+  if (uvdar_level) ag.own_state.history_s = std::max(ag.own_state.history_s, 1.0);
+
+  // 2. Neighbor perception. Both halves of a sensor know its mount: the synthesis (sim) and the onboard software.
+  ag.neighbors.uvdar_body_fixed = s.neighbors.uvdar.body_fixed;
+  if (uvdar_level) {
+    const UvdarSettings& u = s.neighbors.uvdar;
+    uvdar::PipelineConfig pc;
+    pc.codebook = u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
+    pc.layout = u.led_layout;
+    pc.mounts = uvdar::camera_rig(u.cameras);
+    pc.ranging = u.ranging;
+    ag.neighbors.uvdar_filter.decisive_reset = u.decisive_reset;
+    if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
+    if (s.swarm.count > pc.codebook.size())
+      r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +
+                          uvdar::to_string(u.blink) + "' has " + std::to_string(pc.codebook.size()));
+    ag.neighbors.uvdar = std::make_shared<const uvdar::PipelineConfig>(std::move(pc));
+    ag.neighbors.uvdar_rate_hz = s.neighbors.rate_hz;
+  }
+
+  // 3. Obstacle perception (the margin: read_swarm); full flight: the braking margin at the MPC's a_max.
+  ag.obstacles.lidar_body_fixed = s.obstacles.lidar.body_fixed;
+  if (s.obstacles.model == ObstacleModel::kLidar)
+    ag.obstacles.lidar = std::make_shared<const lidar::ExtractorParams>(s.obstacles.lidar.extraction);
+  if (fc) {
+    ag.obstacles.braking_margin_factor = s.flight.braking_margin;
+    ag.obstacles.braking_decel_mps2 = fc->constraints.horizontal.a_max;
+  }
+
+  // 4. Mission (the dwell: read_swarm). With GNSS (full flight) the own estimate is metres off: aim
+  // at the packing disc itself.
+  ag.mission.goals_W = s.swarm.goals_W;
+  ag.mission.goal_radius_m = s.swarm.goal_radius_m;
+  if (ag.mission.goal_margin_m < 0.0) ag.mission.goal_margin_m = fc ? kFullFlightGoalMargin_m : 0.0;
+
+  // 6. Command shaping (the floor: read_swarm). The altitude band by default only with UVDAR; full
+  // flight: the approach cap, braking at flight.approach_decel times the MPC's a_max.
+  if (ag.shaping.altitude_band_m < 0.0) ag.shaping.altitude_band_m = uvdar_level ? kUvdarAltitudeBand_m : 0.0;
+  if (fc) ag.shaping.approach_decel_mps2 = s.flight.approach_decel * fc->constraints.horizontal.a_max;
+
+  // 7. Flight stack, and the opt-in supervisor.
+  if (fc) {
+    ag.flight = std::move(fc);
+    if (s.flight.collision_avoidance) ag.supervisor = agent::SupervisorParams{};
+  }
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides,
@@ -401,7 +473,7 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
   // UVDAR cannot see a neighbor straight above or below, and the altitude band then brings such a
   // pair together: with UVDAR the start region is flattened to the band (the UAVs take off side by side).
   if (uvdar_level && st.positions_W.empty()) {
-    const double band = s.swarm.agent.altitude_band_m >= 0.0 ? s.swarm.agent.altitude_band_m : kUvdarAltitudeBand_m;
+    const double band = s.swarm.agent.shaping.altitude_band_m >= 0.0 ? s.swarm.agent.shaping.altitude_band_m : kUvdarAltitudeBand_m;
     if (band > 0.0) st.region_radii_m.z() = std::min(st.region_radii_m.z(), band);
   }
   if (st.positions_W.empty())
@@ -412,56 +484,7 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
     const double d = swarm::pair_equilibrium_spacing_m(s.swarm.agent.model);
     s.swarm.goal_radius_m = 0.525 * d * std::sqrt(static_cast<double>(s.swarm.count)) + 1.0;
   }
-  s.swarm.agent.goals_W = s.swarm.goals_W;
-
-  s.swarm.agent.goal_radius_m = s.swarm.goal_radius_m;
-  // With GNSS (full flight) the own estimate is metres off: aim at the packing disc itself.
-  if (s.swarm.agent.goal_margin_m < 0.0) s.swarm.agent.goal_margin_m = s.flight.model == FlightModel::kFull ? kFullFlightGoalMargin_m : 0.0;
-  // Both halves of a sensor know its mount: the synthesis (sim) and the onboard software.
-  s.swarm.agent.uvdar_body_fixed = s.neighbors.uvdar.body_fixed;
-  s.swarm.agent.lidar_body_fixed = s.obstacles.lidar.body_fixed;
-  if (s.swarm.agent.altitude_band_m < 0.0 && s.neighbors.model != NeighborModel::kUvdar &&
-      s.neighbors.model != NeighborModel::kUvdarPoints)
-    s.swarm.agent.altitude_band_m = 0.0;
-  s.swarm.agent.base_rate_hz = 1.0 / s.dt_s;
-  s.swarm.agent.own_history_s = s.neighbors.latency_s + 0.5;
-  if (s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints) {
-    const UvdarSettings& u = s.neighbors.uvdar;
-    uvdar::PipelineConfig pc;
-    pc.codebook = u.blink == uvdar::BlinkMode::kBinary ? uvdar::binary_codebook(u.fps) : uvdar::frequency_codebook(u.fps);
-    pc.layout = u.led_layout;
-    pc.mounts = uvdar::camera_rig(u.cameras);
-    pc.ranging = u.ranging;
-    s.swarm.agent.uvdar_filter.decisive_reset = u.decisive_reset;
-    if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
-    if (s.swarm.count > pc.codebook.size())
-      r.fail("swarm", "swarm.count " + std::to_string(s.swarm.count) + " needs that many blink IDs; perception.neighbors.uvdar.blink '" +
-                          uvdar::to_string(u.blink) + "' has " + std::to_string(pc.codebook.size()));
-    s.swarm.agent.uvdar = std::make_shared<const uvdar::PipelineConfig>(std::move(pc));
-    s.swarm.agent.uvdar_rate_hz = s.neighbors.rate_hz;
-    if (s.swarm.agent.altitude_band_m < 0.0) s.swarm.agent.altitude_band_m = kUvdarAltitudeBand_m;
-    s.swarm.agent.own_history_s = std::max(s.swarm.agent.own_history_s, 1.0);
-  }
-
-  if (s.flight.model == FlightModel::kFull) {
-    auto fc = std::make_shared<agent::FlightStackConfig>();
-    fc->airframe = s.flight.airframe;
-    fc->constraints = s.flight.constraints == "slow"   ? flight::ConstraintSet::slow()
-                      : s.flight.constraints == "fast" ? flight::ConstraintSet::fast()
-                                                       : flight::ConstraintSet::medium();
-    fc->estimator.altitude_from_range = s.flight.range_finder;
-    fc->dt_s = s.dt_s;
-    fc->model_period_s = 1.0 / s.swarm.agent.model.rate_hz;
-    fc->land = s.flight.land;
-    fc->trajectory_lead_s = s.flight.trajectory_lead_s;
-    fc->braking_margin_factor = s.flight.braking_margin;
-    fc->approach_decel_fraction = s.flight.approach_decel;
-    s.swarm.agent.flight = std::move(fc);
-    if (s.flight.collision_avoidance) s.swarm.agent.supervisor = agent::SupervisorParams{};
-  }
-
-  if (s.obstacles.model == ObstacleModel::kLidar)
-    s.swarm.agent.lidar = std::make_shared<const lidar::ExtractorParams>(s.obstacles.lidar.extraction);
+  resolve_agent_config(s, r);
 
   if (forest) {
     const double start_r = std::max(st.region_radii_m.x(), st.region_radii_m.y());

@@ -43,7 +43,7 @@ Simulator::Simulator(const Scenario& sc, int threads)
     flight_ = std::make_unique<FlightSim>(sc);
     for (int i = 0; i < n; ++i) {
       agent::AgentConfig c = sc.swarm.agent;
-      c.takeoff_altitude_m = sc.swarm.start.positions_W[i].z();
+      c.mission.takeoff_altitude_m = sc.swarm.start.positions_W[i].z();
       c.radio_id = i;
       agents_.emplace_back(std::move(c));
       state_.p_W[i] = flight_->body(i).p_W;
