@@ -30,8 +30,8 @@ double stopping_speed(double room_m, const ApproachCap& c);
 
 /// `v_H` (the model's velocity, in H) capped: obstacles then neighbors, twice over (a pass repairs
 /// what one cap undid of another), then the obstacles once more, so that a neighbor that looks like
-/// it rushes at us (a wrong track can) may push us aside but never into an obstacle. (Obstacles
-/// only last in both passes let UAVs come closer: forest_9 with UVDAR, seed 4, 1.25 m against 1.71.)
+/// it rushes at us (a wrong track can) may push us aside but never into an obstacle (measured:
+/// docs/flight.md, "Why the onboard rules are what they are").
 /// The result is bounded by max_speed_mps (giving way to a fast neighbor adds speed; scaling down
 /// keeps every obstacle cap). `v_own_H`: our own velocity (printed reading only).
 geometry::Vec3 cap_approach(const geometry::Vec3& v_H, const geometry::Vec3& v_own_H,

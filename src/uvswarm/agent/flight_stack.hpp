@@ -10,10 +10,9 @@
 // MPC's reference trajectory r_k + v_i min(t - 1/lambda, T_lead) sampled at the horizon's node times:
 // r_k is where the model wants the UAV one model period from now; the MPC flies through it at v_i and
 // plans to stop T_lead (0.7 s) later, so the speed it reaches is one it can brake from within the
-// horizon it is shown. Why not the plain setpoint r_k (REFERENCE): braking to a point 0.2 m ahead,
-// the UAVs crawl (no goal of wall_6/forest_3 reached in their durations); why not an unbounded
-// extrapolation: the MPC's 2 m/s² (medium) and ~0.25 s of latency do not stop it in the 1.4 m at
-// which the model turns back from a wall (wall_6: 13 obstacle contacts). docs/flight.md has the numbers.
+// horizon it is shown: not the plain setpoint r_k (REFERENCE), to which it brakes every period and
+// crawls, nor an unbounded extrapolation, a speed it cannot brake from in the room the model leaves
+// before a wall. The measurements: docs/flight.md, "Integration".
 //
 // Phases: kGround (motors idle) until the estimate is valid and `takeoff_delay_s` has passed; kTakeoff:
 // the MPC's target is the take-off point at `takeoff_altitude_m` (the agent's start altitude, a

@@ -39,8 +39,7 @@ struct NeighborPerceptionParams {
   TrackerParams tracker;  ///< Direct localization: the tracks' filter.
   /// UVDAR onboard: the frames in SensorFrame::uv go through this pipeline, its fixes through
   /// `uvdar_filter`. Null: direct localization. Shared and immutable: every agent of a swarm uses the
-  /// same one, and a pointer keeps the per-agent state small (an inline config of ~1 KB per agent made
-  /// the 1000-UAV tick 1.5x slower).
+  /// same one, and a pointer keeps the per-agent state small (docs/ARCHITECTURE.md §3).
   std::shared_ptr<const uvdar::PipelineConfig> uvdar;
   uvdar::FilterParams uvdar_filter;
   double uvdar_rate_hz = 10.0;  ///< Rate of UVDAR fixes (lambda), Hz (> 0).
