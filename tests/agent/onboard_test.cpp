@@ -228,7 +228,7 @@ TEST(NoCommunication, AgentSourcesReachOnlySwarmUvdarLidarFlightAndGeometry) {
     const std::regex sim_only_re(R"(\b(Dynamics|RigidBodyState|ImuModel|GnssModel|RangeFinderModel|AhrsModel|ImuState|GnssState|AhrsState)\b)");
     EXPECT_FALSE(std::regex_search(text, sim_only_re)) << entry.path() << " names the truth or a sensor model";
   }
-  EXPECT_GE(files, 4);  // neighbor_tracker.{hpp,cpp}, onboard.{hpp,cpp}, sensor_frame.hpp
+  EXPECT_GE(files, 23);  // onboard.{hpp,cpp}, its stages' (onboard.hpp lists them) and their helpers, sensor_frame.hpp
 
   // uvdar/ (which the agent links) never reaches the simulator or the world's obstacles: from world/
   // it takes only input errors (yaml_reader.hpp, for layout files) and random streams (the renderer).
