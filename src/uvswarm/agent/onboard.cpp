@@ -1,5 +1,8 @@
 #include "uvswarm/agent/onboard.hpp"
 
+#include <optional>
+#include <utility>
+
 namespace uvswarm::agent {
 
 Onboard::Onboard(AgentConfig config)
@@ -32,6 +35,7 @@ const Command& Onboard::step(const SensorFrame& frame) {
   if (model_.due(t_s) && (!flight_ || flight_->swarming())) {
     const bool full = flight_ != nullptr, landing = full && flight_->landing();
     const Vec3 v_own_H = geometry::unrotate_yaw(own.yaw_rad, own.v_W);
+    // Stages 2 and 3 at this step: the neighbors and the obstacles' particles, in H.
     const NeighborList& nb = neighbors_.list({.t_s = t_s, .own = own, .full_flight = full, .landing = landing});
     const auto& particles = obstacles_.particles({.own = own, .v_own_H = v_own_H});
     // 4. Mission: the goal.
