@@ -10,10 +10,9 @@
 // MPC's reference trajectory r_k + v_i min(t - 1/lambda, T_lead) sampled at the horizon's node times:
 // r_k is where the model wants the UAV one model period from now; the MPC flies through it at v_i and
 // plans to stop T_lead (0.7 s) later, so the speed it reaches is one it can brake from within the
-// horizon it is shown. Why not the plain setpoint r_k (REFERENCE): braking to a point 0.2 m ahead,
-// the UAVs crawl (no goal of wall_6/forest_3 reached in their durations); why not an unbounded
-// extrapolation: the MPC's 2 m/s² (medium) and ~0.25 s of latency do not stop it in the 1.4 m at
-// which the model turns back from a wall (wall_6: 13 obstacle contacts). docs/flight.md has the numbers.
+// horizon it is shown: not the plain setpoint r_k (REFERENCE), to which it brakes every period and
+// crawls, nor an unbounded extrapolation, a speed it cannot brake from in the room the model leaves
+// before a wall. The measurements: docs/flight.md, "Integration".
 //
 // Phases: kGround (motors idle) until the estimate is valid and `takeoff_delay_s` has passed; kTakeoff:
 // the MPC's target is the take-off point at `takeoff_altitude_m` (the agent's start altitude, a
@@ -57,20 +56,6 @@ struct FlightStackConfig {
   /// The MPC's reference follows the model's velocity for at most this long, then holds (see the file
   /// comment), s (> 0).
   double trajectory_lead_s = 0.7;
-  /// Onboard inflates perceived obstacles by this times the horizontal braking distance v²/(2 a_max)
-  /// on top of AgentConfig::obstacle_margin_m (>= 0; 0: off).
-  double braking_margin_factor = 0.0;
-  /// Approach-speed limit: the model's horizontal velocity toward each perceived obstacle is capped
-  /// so that, braking at this fraction of a_max after `approach_latency_s`, the UAV stops
-  /// `approach_clearance_m` from the obstacle's surface (tangential motion is untouched, so gaps stay
-  /// open). 0: off. Onboard::run_model; docs/flight.md, "Integration".
-  double approach_decel_fraction = 0.5;
-  double approach_latency_s = 0.3;          ///< s (>= 0).
-  double approach_clearance_m = 0.8;        ///< m (>= 0).
-  /// The same for neighbors: the approach toward each is capped (agent::cap_approach: each UAV sheds
-  /// half of the excess closing speed, a neighbor's retreat counting as no room) so that two stop this
-  /// far apart, m (0: neighbors not capped).
-  double approach_neighbor_clearance_m = 1.6;
 };
 
 enum class FlightPhase { kGround, kTakeoff, kSwarm, kLanding, kLanded };
