@@ -984,8 +984,8 @@ def main():
     for family, key, unit in CAMPAIGN_FAMILIES:
         out = os.path.join(work, "campaign_" + family)
         argv = ["campaign", os.path.join(ROOT, "scenarios", "families", family + ".yaml"), "--draws",
-                "2" if quick else str(CAMPAIGN_DRAWS), "--seed", "1", "--jobs", "1", "--out", out, "--quiet"] + \
-            sets(CAMPAIGN_LEVELS + (["duration=15"] if quick else []))
+                "1" if quick else str(CAMPAIGN_DRAWS), "--seed", "1", "--jobs", "1", "--out", out, "--quiet"] + \
+            sets(CAMPAIGN_LEVELS + (["duration=8"] if quick else []))
         tasks.append(Task("campaign " + family, argv, out, 1 if quick else 2.5 * (CAMPAIGN_DRAWS + 3)))
         camp_tasks.append((family, key, unit, out, argv))
     rel = lambda argv: "uvswarm " + " ".join(argv).replace(ROOT + "/", "").replace(work, "$WORK")  # noqa: E731
