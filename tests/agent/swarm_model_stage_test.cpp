@@ -1,5 +1,5 @@
 // Unit tests of src/uvswarm/agent/swarm_model_stage: the model's schedule (whole multiples of
-// 1/lambda after the first step) and its trace; the circulation side's memory across steps.
+// 1/lambda after the first step) and its trace; the circulation side's memory across steps; the landing model.
 #include "uvswarm/agent/swarm_model_stage.hpp"
 
 #include <gtest/gtest.h>
@@ -10,9 +10,11 @@ namespace uvswarm::agent {
 namespace {
 
 const swarm::StepOutput& run(SwarmModelStage& m, double t_s, std::span<const swarm::Neighbor> nb,
-                             std::span<const swarm::VirtualParticle> particles, const Vec3& goal_H, bool has_goal) {
+                             std::span<const swarm::VirtualParticle> particles, const Vec3& goal_H, bool has_goal,
+                             bool landing = false) {
   const Vec3 p_W = Vec3::Zero();
-  return m.run({.t_s = t_s, .p_W = p_W, .neighbors = nb, .particles = particles, .goal_H = goal_H, .has_goal = has_goal});
+  return m.run({.t_s = t_s, .p_W = p_W, .neighbors = nb, .particles = particles, .goal_H = goal_H, .has_goal = has_goal,
+                .landing = landing});
 }
 
 TEST(SwarmModelStage, StepsAfterTheFirstFallOnWholeMultiplesOfThePeriod) {
@@ -57,6 +59,26 @@ TEST(SwarmModelStage, TheCirculationSideIsHeldWhileTheObstacleStays) {
   const swarm::StepOutput a = run(held, 0.1, {}, wall, left_goal, true);
   const swarm::StepOutput b = run(fresh, 0.1, {}, wall, left_goal, true);
   EXPECT_NE(a.v_mps, b.v_mps) << "the side chosen first is kept, so the two differ";
+}
+
+TEST(SwarmModelStage, WhileLandingOnlySeparationWithinThePairSpacingActs) {
+  const swarm::ModelParams p = swarm::ModelParams::tuned();
+  const double spacing_m = swarm::pair_equilibrium_spacing_m(p);  // 4 m.
+  ASSERT_GT(spacing_m, 3.0);
+  const std::vector<swarm::VirtualParticle> none;
+  // A neighbor beyond the spacing, flying past: in flight cohesion and alignment move us; landing, nothing.
+  const std::vector<swarm::Neighbor> far{{{spacing_m + 1.0, 0, 0}, {0, 1, 0}}};
+  SwarmModelStage flying(p), landing(p);
+  EXPECT_GT(run(flying, 0.0, far, none, Vec3::Zero(), false).v_mps.norm(), 0.1);
+  EXPECT_EQ(run(landing, 0.0, far, none, Vec3::Zero(), false, true).v_mps, Vec3::Zero());
+  // Inside the spacing: straight away from the neighbor, however it moves.
+  const std::vector<swarm::Neighbor> near{{{spacing_m - 1.0, 0, 0}, {0, 1, 0}}};
+  const Vec3 v = run(landing, 0.1, near, none, Vec3::Zero(), false, true).v_mps;
+  EXPECT_LT(v.x(), -0.1);
+  EXPECT_NEAR(v.y(), 0.0, 1e-12);
+  EXPECT_EQ(landing.landing_params().cohesion_weight, 0.0);
+  EXPECT_EQ(landing.landing_params().neighbor_radius_m, spacing_m);
+  EXPECT_EQ(landing.landing_params().separation_weight, p.separation_weight);
 }
 
 }  // namespace

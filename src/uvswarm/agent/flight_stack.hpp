@@ -49,7 +49,10 @@ struct FlightStackConfig {
   double takeoff_tolerance_m = 0.3;         ///< Take-off done within this of the start altitude, m.
   double landing_speed_mps = 0.5;           ///< Descent speed of the landing, m/s (> 0).
   double touchdown_target_m = -0.3;         ///< Height the landing descends to (below the ground: the thrust drops), m.
-  double final_descent_height_m = 1.5;      ///< Below this estimated height the landing holds its horizontal position, m.
+  /// Below this estimated height the landing holds its horizontal position, m. Low: a neighbor landed
+  /// d beside us enters the cameras' view (about 50 deg below the horizon) only below d tan 50 deg,
+  /// 1.2 m for d = 1 m, and the separation needs the descent from there to act on it.
+  double final_descent_height_m = 0.5;
   double touchdown_height_m = 0.15;         ///< Landed after `touchdown_time_s` below this estimated height, m.
   double touchdown_time_s = 1.0;            ///< s.
   bool land = true;                         ///< Land after the final goal (false: hover there).

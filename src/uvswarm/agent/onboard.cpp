@@ -42,7 +42,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
     const MissionOutput goal = mission_.update({.t_s = t_s, .own = own, .landing = landing});
     // 5. Swarm model.
     const swarm::StepOutput& out = model_.run({.t_s = t_s, .p_W = own.p_W, .neighbors = nb.neighbors,
-                                               .particles = particles, .goal_H = goal.goal_H, .has_goal = goal.has_goal});
+                                               .particles = particles, .goal_H = goal.goal_H, .has_goal = goal.has_goal,
+                                               .landing = landing});
     // 6. Command shaping.
     shaping_.shape({.model = out, .own = own, .v_own_H = v_own_H, .circles = obstacles_.circles(),
                     .lines = obstacles_.lines(), .neighbors = nb.neighbors, .has_goal = goal.has_goal,

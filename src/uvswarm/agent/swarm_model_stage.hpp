@@ -7,6 +7,11 @@
 // The circulation side is chosen from the goal as seen from the centroid of us and our neighbors
 // within R_n (swarm::circulation_side), so that neighbors agree without talking, and turned over when
 // held for circulation_stall_time without progress (swarm::circulation_after_stall).
+//
+// While landing (full flight) the model only keeps the UAVs apart: separation alone, within the pair
+// spacing the model holds in flight (swarm::pair_equilibrium_spacing_m), no cohesion and no alignment.
+// Cohesion would draw a landing UAV toward the neighbors it sees landed, where the ones it cannot see
+// (below it, out of its cameras' view) most likely are too; it has no one left to fly with.
 #pragma once
 
 #include <span>
@@ -32,6 +37,7 @@ struct SwarmModelInput {
   std::span<const swarm::VirtualParticle> particles;  ///< Obstacle perception's particles.
   const Vec3& goal_H;                                 ///< The mission's goal, m.
   bool has_goal = false;
+  bool landing = false;                               ///< Full flight: we are landing (the landing model).
 };
 
 class SwarmModelStage {
@@ -44,10 +50,13 @@ class SwarmModelStage {
   const swarm::StepOutput& run(const SwarmModelInput& in);
 
   const swarm::ModelParams& params() const { return params_; }
+  /// The model while landing: separation alone within the pair spacing (above).
+  const swarm::ModelParams& landing_params() const { return landing_params_; }
   const ModelTrace& trace() const { return trace_; }
 
  private:
   swarm::ModelParams params_;
+  swarm::ModelParams landing_params_;
   double next_t_s_ = -1.0;
   int circulation_sign_ = 0;                   // swarm::circulation_side's memory,
   swarm::CirculationStall circulation_stall_;  // and swarm::circulation_after_stall's.
