@@ -16,6 +16,12 @@ packages=(
   libbenchmark-dev                        # benchmarks
   python3-matplotlib                      # figures (make figures), run by /usr/bin/python3
   chromium                                # the replay viewer's browser test (playwright-core drives it)
+  # ROS 1 (issue 19; docs/ros.md), Debian's own packages, no ROS apt repository: roscpp 1.15, rosbag,
+  # roslaunch and roscore (python3-roslaunch) with rosmaster, the message headers the nodes use,
+  # genmsg/gencpp for mrs_msgs and uvdar_core, and the .msg definitions gencpp reads nested types from
+  libroscpp-dev librosbag-dev python3-rosbag python3-roslaunch python3-rosmaster
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libtf2-msgs-dev
+  python3-genmsg python3-gencpp ros-std-msgs ros-geometry-msgs
 )
 # The web viewer's npm packages (three.js, playwright-core) need Node.js and npm: Debian's, unless a
 # Node.js with npm is already installed (another vendor's nodejs package conflicts with Debian's npm).
