@@ -47,7 +47,17 @@ if(NOT SPECTRA_INCLUDE_DIR)
   message(FATAL_ERROR "Spectra headers not found: run scripts/install-deps.sh (Debian package libspectra-dev)")
 endif()
 
+# The ROS 1 nodes and message packages (src/ros, docs/ros.md): on where Debian's ROS 1 is installed.
+include(src/ros/detect.cmake)
+option(UVSWARM_ROS "Build the ROS 1 nodes (src/ros)" ${UVSWARM_ROS_FOUND})
+if(UVSWARM_ROS AND NOT UVSWARM_ROS_FOUND)
+  message(FATAL_ERROR "UVSWARM_ROS: ROS 1 not found (${UVSWARM_ROS_MISSING}): run scripts/install-deps.sh, or -DUVSWARM_ROS=OFF")
+endif()
+
 add_subdirectory(src)
+if(UVSWARM_ROS)
+  add_subdirectory(src/ros)
+endif()
 if(UVSWARM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

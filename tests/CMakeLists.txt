@@ -32,6 +32,11 @@ if(TARGET test_cli)
   add_dependencies(test_cli uvswarm)
 endif()
 
+# ROS 1 (src/ros): its own CMakeLists (ROS libraries, a roscore per test run).
+if(UVSWARM_ROS)
+  add_subdirectory(ros)
+endif()
+
 # tools/report/report.py --quick (the figures and RESULTS.md of `make figures`) into a temporary
 # directory, its numbers checked against the run files: tests/tools/report_test.py. Skipped (77) when
 # Debian's /usr/bin/python3 lacks matplotlib.

@@ -1,0 +1,35 @@
+# Is Debian's ROS 1 here? (scripts/install-deps.sh installs it; docs/ros.md.) Sets UVSWARM_ROS_FOUND
+# and, when found, what src/ros/CMakeLists.txt uses. Only roscpp's and the message packages' CMake
+# configs are used: gencpp's own config needs catkin, so its script is found directly.
+find_package(roscpp QUIET)
+find_package(std_msgs QUIET)
+find_package(sensor_msgs QUIET)
+find_package(geometry_msgs QUIET)
+# Debian's interpreter: genmsg and gencpp are in its dist-packages (the first python3 on PATH may be
+# another one).
+find_program(UVSWARM_ROS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_file(UVSWARM_GENCPP_SCRIPT gen_cpp.py PATHS /usr/lib/gencpp NO_DEFAULT_PATH)
+find_path(UVSWARM_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEFAULT_PATH)
+# The .msg definitions of the nested types (ros-std-msgs, ros-geometry-msgs).
+find_path(UVSWARM_STD_MSGS_MSG_DIR Header.msg PATHS /usr/share/std_msgs/msg NO_DEFAULT_PATH)
+find_path(UVSWARM_GEOMETRY_MSGS_MSG_DIR Pose.msg PATHS /usr/share/geometry_msgs/msg NO_DEFAULT_PATH)
+find_program(UVSWARM_ROSCORE roscore)
+
+set(UVSWARM_ROS_FOUND OFF)
+set(UVSWARM_ROS_MISSING "")
+foreach(v roscpp_FOUND std_msgs_FOUND sensor_msgs_FOUND geometry_msgs_FOUND UVSWARM_ROS_PYTHON
+          UVSWARM_GENCPP_SCRIPT UVSWARM_GENCPP_TEMPLATES UVSWARM_STD_MSGS_MSG_DIR
+          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE)
+  if(NOT ${v})
+    list(APPEND UVSWARM_ROS_MISSING ${v})
+  endif()
+endforeach()
+if(NOT UVSWARM_ROS_MISSING)
+  execute_process(COMMAND ${UVSWARM_ROS_PYTHON} -c "import genmsg, gencpp" RESULT_VARIABLE _genmsg_rc
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(_genmsg_rc EQUAL 0)
+    set(UVSWARM_ROS_FOUND ON)
+  else()
+    list(APPEND UVSWARM_ROS_MISSING "genmsg/gencpp for ${UVSWARM_ROS_PYTHON}")
+  endif()
+endif()
