@@ -42,3 +42,8 @@ if(mrs_msgs_FOUND)
 endif()
 target_link_libraries(uvswarm_ros_deps INTERFACE ${roscpp_LIBRARIES})
 add_dependencies(uvswarm_ros_deps uvswarm_ros_msgs_gen)
+
+# --- Nodes: each its own executable, thin (conversion and timing); the work is in the libraries. ---
+add_executable(uvswarm_uvdar_node uvdar_node.cpp)
+target_link_libraries(uvswarm_uvdar_node PRIVATE uvswarm_uvdar uvswarm_ros_deps)
+set_target_properties(uvswarm_uvdar_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -2,3 +2,17 @@
 add_executable(test_ros msg_md5_test.cpp)
 target_link_libraries(test_ros PRIVATE uvswarm_ros_deps GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_ros WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The nodes as processes: each test suite starts roscore (-p a free port, ROS_IP 127.0.0.1) and the
+# node, and stops both. Reads the real images with OpenCV.
+add_executable(test_ros_nodes uvdar_node_test.cpp)
+target_link_libraries(test_ros_nodes PRIVATE uvswarm_ros_deps opencv_core opencv_imgcodecs GTest::gtest GTest::gtest_main)
+target_include_directories(test_ros_nodes PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+target_include_directories(test_ros_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(test_ros_nodes PRIVATE
+  UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
+  UVSWARM_UVDAR_NODE="$<TARGET_FILE:uvswarm_uvdar_node>")
+add_dependencies(test_ros_nodes uvswarm_uvdar_node)
+gtest_discover_tests(test_ros_nodes WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 RUN_SERIAL FALSE)

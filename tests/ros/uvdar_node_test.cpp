@@ -1,0 +1,276 @@
+// uvswarm_uvdar_node against a roscore of its own on loopback: the 11 real UV images of
+// ../shared/data/uvdar-real published as sensor_msgs/Image give 48 points each (the detector's
+// real-data test: tests/uvdar/detector_test.cpp), and bad images are dropped and counted while the
+// node keeps running. roscore and the node are stopped after every test, also when one fails
+// (RAII; and each child gets SIGTERM if this process dies).
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "ros_messages.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using uvswarm::ros1::Image;
+using uvswarm::ros1::ImagePoints;
+
+const std::string kRealDir = UVSWARM_SOURCE_DIR "/../shared/data/uvdar-real";
+
+// A child process in its own process group, stopped (SIGINT, then SIGKILL) when this goes away.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& argv) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execv(args[0], args.data());
+      std::perror(args[0]);
+      _exit(127);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() { stop(); }
+
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    return waitpid(pid_, &status, WNOHANG) == 0;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(-pid_, SIGINT);
+    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(50ms);
+    kill(-pid_, SIGKILL);  // the group: roscore's rosmaster and rosout too
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+int free_loopback_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  socklen_t len = sizeof a;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    close(fd);
+    return -1;
+  }
+  const int port = ntohs(a.sin_port);
+  close(fd);
+  return port;
+}
+
+bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return done();
+}
+
+// The messages received on one topic, by stamp.
+struct Received {
+  std::mutex mutex;
+  std::map<double, ImagePoints> by_stamp;
+  void on(const boost::shared_ptr<const ImagePoints>& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    by_stamp[m->stamp.toSec()] = *m;
+  }
+  bool has(double t_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return by_stamp.count(t_s) > 0;
+  }
+  ImagePoints at(double t_s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return by_stamp.at(t_s);
+  }
+  std::size_t size() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return by_stamp.size();
+  }
+};
+
+Image mono8_image(const std::string& path, double t_s) {
+  const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  Image img;
+  img.header.stamp = ros::Time(t_s);
+  img.height = static_cast<std::uint32_t>(gray.rows);
+  img.width = static_cast<std::uint32_t>(gray.cols);
+  img.encoding = "mono8";
+  img.step = img.width;
+  img.data.assign(gray.data, gray.data + gray.total());
+  return img;
+}
+
+// One roscore on a free loopback port and ros::init per test suite (roscpp initializes once per
+// process); the node (left camera only, the real calibration) and this process's publisher and
+// subscribers per test. The images show a calibration grid, not taken from a UAV: without
+// _own_body_mask:=false the left camera's own-body mask hides 5 of the 48 LEDs.
+class UvdarNodeTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!std::filesystem::exists(kRealDir + "/bluefox_fisheye_uv_markers_test/image_01.jpg")) return;
+    const int port = free_loopback_port();
+    if (port <= 0) return;
+    uri_ = "http://127.0.0.1:" + std::to_string(port);
+    ros_home_ = std::filesystem::temp_directory_path() / ("uvswarm_ros_test_" + std::to_string(getpid()));
+    std::filesystem::create_directories(ros_home_);
+    setenv("ROS_MASTER_URI", uri_.c_str(), 1);
+    setenv("ROS_IP", "127.0.0.1", 1);
+    setenv("ROS_HOME", ros_home_.c_str(), 1);  // roscore's logs, not ~/.ros
+    unsetenv("ROS_HOSTNAME");
+    roscore_ = new Child({UVSWARM_ROSCORE, "-p", std::to_string(port)});
+    const std::map<std::string, std::string> remap{{"__master", uri_}, {"__ip", "127.0.0.1"}};
+    ros::init(remap, "uvswarm_uvdar_node_test", ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
+    master_up_ = wait_for([] { return ros::master::check(); }, 30s);
+  }
+
+  static void TearDownTestSuite() {
+    if (ros::isInitialized()) ros::shutdown();
+    delete roscore_;
+    roscore_ = nullptr;
+    if (!ros_home_.empty()) std::filesystem::remove_all(ros_home_);
+  }
+
+  void SetUp() override {
+    if (!std::filesystem::exists(kRealDir + "/bluefox_fisheye_uv_markers_test/image_01.jpg"))
+      GTEST_SKIP() << "real UVDAR images not found in " << kRealDir << " (../shared absent)";
+    ASSERT_TRUE(master_up_) << "roscore did not come up on " << uri_;
+    node_ = std::make_unique<Child>(std::vector<std::string>{
+        UVSWARM_UVDAR_NODE, "_cameras:=[left]", "_own_body_mask:=false",
+        "_calibration_file:=" + kRealDir + "/calib_results_bf_uv_fe.txt"});
+    nh_ = std::make_unique<ros::NodeHandle>();
+    spinner_ = std::make_unique<ros::AsyncSpinner>(1);
+    spinner_->start();
+    pub_ = nh_->advertise<Image>("uvdar_bluefox/left/image_raw", 20);
+    points_sub_ = nh_->subscribe<ImagePoints>("uvdar/points_seen_left", 20, &Received::on, &points_);
+    blinkers_sub_ = nh_->subscribe<ImagePoints>("uvdar/blinkers_seen_left", 20, &Received::on, &blinkers_);
+    dropped_sub_ = nh_->subscribe<uvswarm::ros1::UInt64>(
+        "uvswarm_uvdar_node/dropped_images", 5,
+        [this](const boost::shared_ptr<const uvswarm::ros1::UInt64>& m) { dropped_ = static_cast<long>(m->data); });
+    ASSERT_TRUE(wait_for([this] {
+      return pub_.getNumSubscribers() > 0 && points_sub_.getNumPublishers() > 0 &&
+             blinkers_sub_.getNumPublishers() > 0 && dropped_ >= 0;
+    }, 30s)) << "the node did not connect (running: " << node_->running() << ")";
+  }
+
+  void TearDown() override {
+    if (spinner_) spinner_->stop();
+    pub_.shutdown();
+    points_sub_.shutdown();
+    blinkers_sub_.shutdown();
+    dropped_sub_.shutdown();
+    nh_.reset();
+    node_.reset();
+  }
+
+  // Publishes `img` and waits for the node's answer on both topics.
+  bool publish_and_wait(const Image& img) {
+    pub_.publish(img);
+    const double t = img.header.stamp.toSec();
+    return wait_for([&] { return points_.has(t) && blinkers_.has(t); }, 10s);
+  }
+
+  static inline std::string uri_;
+  static inline std::filesystem::path ros_home_;
+  static inline Child* roscore_ = nullptr;
+  static inline bool master_up_ = false;
+  std::unique_ptr<Child> node_;
+  std::unique_ptr<ros::NodeHandle> nh_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  ros::Publisher pub_;
+  ros::Subscriber points_sub_, blinkers_sub_, dropped_sub_;
+  Received points_, blinkers_;
+  std::atomic<long> dropped_{-1};
+};
+
+// The 11 frames are separate photographs, not a video: 1 s apart in stamp time, so the decoder
+// drops every track of the previous frame (60 lost frames > max_misses) and follows 48 new ones.
+TEST_F(UvdarNodeTest, RealImagesGive48PointsEach) {
+  for (int i = 1; i <= 11; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/bluefox_fisheye_uv_markers_test/image_%02d.jpg", i);
+    const double t = 100.0 + i;
+    ASSERT_TRUE(publish_and_wait(mono8_image(kRealDir + name, t))) << name << ": no answer";
+    const ImagePoints pts = points_.at(t), blk = blinkers_.at(t);
+    EXPECT_EQ(pts.points.size(), 48u) << name;
+    EXPECT_EQ(blk.points.size(), 48u) << name;
+    EXPECT_EQ(pts.image_width, 752u);
+    EXPECT_EQ(pts.image_height, 480u);
+    // A LED that does not blink never gets an ID; a detected point's value is its peak, >= threshold.
+    for (const auto& p : blk.points) EXPECT_EQ(p.value, -1.0) << name;
+    for (const auto& p : pts.points) {
+      EXPECT_GE(p.value, 1.0) << name;
+      EXPECT_LE(p.value, 255.0) << name;
+      EXPECT_TRUE(p.x >= 0 && p.x < 752 && p.y >= 0 && p.y < 480) << name;
+    }
+  }
+  EXPECT_EQ(dropped_.load(), 0);
+}
+
+TEST_F(UvdarNodeTest, BadImagesAreDroppedCountedAndTheNodeGoesOn) {
+  const std::string good = kRealDir + "/bluefox_fisheye_uv_markers_test/image_01.jpg";
+  Image rgb = mono8_image(good, 10.0);
+  rgb.encoding = "rgb8";
+  rgb.step = 3 * rgb.width;
+  rgb.data.resize(static_cast<std::size_t>(rgb.step) * rgb.height);
+  pub_.publish(rgb);
+  ASSERT_TRUE(wait_for([this] { return dropped_ == 1; }, 10s)) << "dropped: " << dropped_;
+
+  Image small = mono8_image(good, 11.0);
+  small.width = 100;
+  small.step = 100;
+  pub_.publish(small);
+  ASSERT_TRUE(wait_for([this] { return dropped_ == 2; }, 10s)) << "dropped: " << dropped_;
+
+  Image short_data = mono8_image(good, 12.0);
+  short_data.data.resize(1000);
+  pub_.publish(short_data);
+  ASSERT_TRUE(wait_for([this] { return dropped_ == 3; }, 10s)) << "dropped: " << dropped_;
+
+  // Still alive and answering, and none of the bad images was answered.
+  ASSERT_TRUE(publish_and_wait(mono8_image(good, 13.0)));
+  EXPECT_EQ(points_.at(13.0).points.size(), 48u);
+  Image backwards = mono8_image(good, 12.5);  // a stamp before the previous frame's
+  pub_.publish(backwards);
+  ASSERT_TRUE(wait_for([this] { return dropped_ == 4; }, 10s)) << "dropped: " << dropped_;
+  EXPECT_EQ(points_.size(), 1u);
+  EXPECT_EQ(blinkers_.size(), 1u);
+  EXPECT_TRUE(node_->running());
+}
+
+}  // namespace
