@@ -41,6 +41,9 @@ if(mrs_msgs_FOUND)
   target_include_directories(uvswarm_ros_deps SYSTEM INTERFACE ${mrs_msgs_INCLUDE_DIRS})
 endif()
 target_link_libraries(uvswarm_ros_deps INTERFACE ${roscpp_LIBRARIES})
+# What rosconsole's CMake config would add to every target of the directory (detect.cmake undoes
+# that): the logging macros' package name, and Debian's rosconsole backend.
+target_compile_definitions(uvswarm_ros_deps INTERFACE ROS_PACKAGE_NAME="uvswarm" ROSCONSOLE_BACKEND_LOG4CXX)
 add_dependencies(uvswarm_ros_deps uvswarm_ros_msgs_gen)
 
 # --- Nodes: each its own executable, thin (conversion and timing); the work is in the libraries. ---

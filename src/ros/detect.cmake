@@ -1,10 +1,15 @@
 # Is Debian's ROS 1 here? (scripts/install-deps.sh installs it; docs/ros.md.) Sets UVSWARM_ROS_FOUND
 # and, when found, what src/ros/CMakeLists.txt uses. Only roscpp's and the message packages' CMake
 # configs are used: gencpp's own config needs catkin, so its script is found directly.
+# roscpp's config adds compile definitions (ROS_PACKAGE_NAME, ROSCONSOLE_BACKEND_LOG4CXX) to the
+# directory it is found in: undo that here, so the core libraries compile without anything of ROS;
+# src/ros/CMakeLists.txt sets them on its own targets.
+get_directory_property(_uvswarm_defs_before COMPILE_DEFINITIONS)
 find_package(roscpp QUIET)
 find_package(std_msgs QUIET)
 find_package(sensor_msgs QUIET)
 find_package(geometry_msgs QUIET)
+set_directory_properties(PROPERTIES COMPILE_DEFINITIONS "${_uvswarm_defs_before}")
 # Debian's interpreter: genmsg and gencpp are in its dist-packages (the first python3 on PATH may be
 # another one).
 find_program(UVSWARM_ROS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
