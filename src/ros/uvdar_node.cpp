@@ -53,12 +53,32 @@ struct NodeConfig {
   std::string body_frame = "fcu";            // ~body_frame: frame_id of the poses.
 };
 
+// A list parameter: a list of strings (launch files, rosparam), or one string "a,b" / "[a, b]"
+// (roscpp passes a command-line _name:=[a,b] as a string). False when absent.
+bool get_list(const ros::NodeHandle& pnh, const std::string& key, std::vector<std::string>& out) {
+  if (!pnh.hasParam(key)) return false;
+  if (pnh.getParam(key, out)) return true;
+  std::string text;
+  if (!pnh.getParam(key, text)) throw world::InputError("~" + key + ": expected a list of strings");
+  out.clear();
+  std::string item;
+  for (const char ch : text + ",") {
+    if (ch == ',' || ch == '[' || ch == ']' || ch == ' ') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else {
+      item.push_back(ch);
+    }
+  }
+  return true;
+}
+
 NodeConfig read_config(const ros::NodeHandle& pnh) {
   NodeConfig c;
-  pnh.getParam("cameras", c.cameras);
+  get_list(pnh, "cameras", c.cameras);
   pnh.getParam("rig", c.rig);
   pnh.getParam("calibration_file", c.calibration_file);
-  pnh.getParam("calibration_files", c.calibration_files);
+  get_list(pnh, "calibration_files", c.calibration_files);
   pnh.getParam("own_body_mask", c.own_body_mask);
   pnh.getParam("own_id", c.own_id);
   pnh.getParam("threshold", c.threshold);

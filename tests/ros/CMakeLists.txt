@@ -4,9 +4,9 @@ target_link_libraries(test_ros PRIVATE uvswarm_ros_deps GTest::gtest GTest::gtes
 gtest_discover_tests(test_ros WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The nodes as processes: each test suite starts roscore (-p a free port, ROS_IP 127.0.0.1) and the
-# node, and stops both. Reads the real images with OpenCV.
+# node, and stops both. Reads the real images with OpenCV; renders a blinking neighbor with uvdar_sim.
 add_executable(test_ros_nodes uvdar_node_test.cpp)
-target_link_libraries(test_ros_nodes PRIVATE uvswarm_ros_deps opencv_core opencv_imgcodecs GTest::gtest GTest::gtest_main)
+target_link_libraries(test_ros_nodes PRIVATE uvswarm_ros_deps uvswarm_uvdar_sim opencv_core opencv_imgcodecs GTest::gtest GTest::gtest_main)
 target_include_directories(test_ros_nodes PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
 target_include_directories(test_ros_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_ros_nodes PRIVATE

@@ -14,8 +14,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -30,12 +32,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "ros_messages.hpp"
+#include "uvswarm/uvdar/blink.hpp"
+#include "uvswarm/uvdar/camera_model.hpp"
+#include "uvswarm/uvdar/camera_rig.hpp"
+#include "uvswarm/uvdar/led_layout.hpp"
+#include "uvswarm/uvdar/renderer.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 using uvswarm::ros1::Image;
 using uvswarm::ros1::ImagePoints;
+using uvswarm::ros1::PoseArray;
 
 const std::string kRealDir = UVSWARM_SOURCE_DIR "/../shared/data/uvdar-real";
 
@@ -179,12 +187,21 @@ class UvdarNodeTest : public ::testing::Test {
     pub_ = nh_->advertise<Image>("uvdar_bluefox/left/image_raw", 20);
     points_sub_ = nh_->subscribe<ImagePoints>("uvdar/points_seen_left", 20, &Received::on, &points_);
     blinkers_sub_ = nh_->subscribe<ImagePoints>("uvdar/blinkers_seen_left", 20, &Received::on, &blinkers_);
+    poses_sub_ = nh_->subscribe<PoseArray>("uvdar/measuredPoses", 50, [this](const boost::shared_ptr<const PoseArray>& m) {
+      std::lock_guard<std::mutex> lock(poses_mutex_);
+      measured_.push_back(*m);
+    });
+    tracks_sub_ = nh_->subscribe<PoseArray>("uvdar/filteredPoses", 50, [this](const boost::shared_ptr<const PoseArray>& m) {
+      std::lock_guard<std::mutex> lock(poses_mutex_);
+      filtered_.push_back(*m);
+    });
     dropped_sub_ = nh_->subscribe<uvswarm::ros1::UInt64>(
         "uvswarm_uvdar_node/dropped_images", 5,
         [this](const boost::shared_ptr<const uvswarm::ros1::UInt64>& m) { dropped_ = static_cast<long>(m->data); });
     ASSERT_TRUE(wait_for([this] {
       return pub_.getNumSubscribers() > 0 && points_sub_.getNumPublishers() > 0 &&
-             blinkers_sub_.getNumPublishers() > 0 && dropped_ >= 0;
+             blinkers_sub_.getNumPublishers() > 0 && poses_sub_.getNumPublishers() > 0 &&
+             tracks_sub_.getNumPublishers() > 0 && dropped_ >= 0;
     }, 30s)) << "the node did not connect (running: " << node_->running() << ")";
   }
 
@@ -194,6 +211,8 @@ class UvdarNodeTest : public ::testing::Test {
     points_sub_.shutdown();
     blinkers_sub_.shutdown();
     dropped_sub_.shutdown();
+    poses_sub_.shutdown();
+    tracks_sub_.shutdown();
     nh_.reset();
     node_.reset();
   }
@@ -213,14 +232,29 @@ class UvdarNodeTest : public ::testing::Test {
   std::unique_ptr<ros::NodeHandle> nh_;
   std::unique_ptr<ros::AsyncSpinner> spinner_;
   ros::Publisher pub_;
-  ros::Subscriber points_sub_, blinkers_sub_, dropped_sub_;
+  ros::Subscriber points_sub_, blinkers_sub_, dropped_sub_, poses_sub_, tracks_sub_;
   Received points_, blinkers_;
+  std::mutex poses_mutex_;
+  std::vector<PoseArray> measured_, filtered_;
   std::atomic<long> dropped_{-1};
 };
 
 // The 11 frames are separate photographs, not a video: 1 s apart in stamp time, so the decoder
 // drops every track of the previous frame (60 lost frames > max_misses) and follows 48 new ones.
 TEST_F(UvdarNodeTest, RealImagesGive48PointsEach) {
+  // _cameras:=[left] took: only the left camera's topics exist.
+  ros::master::V_TopicInfo topics;
+  ASSERT_TRUE(ros::master::getTopics(topics));
+  auto advertised = [&](const std::string& name) {
+    for (const auto& t : topics)
+      if (t.name == name) return true;
+    return false;
+  };
+  EXPECT_TRUE(advertised("/uvdar/points_seen_left"));
+  EXPECT_TRUE(advertised("/uvdar/measuredPoses"));
+  EXPECT_FALSE(advertised("/uvdar/points_seen_right"));
+  EXPECT_FALSE(advertised("/uvdar/blinkers_seen_back"));
+
   for (int i = 1; i <= 11; ++i) {
     char name[64];
     std::snprintf(name, sizeof name, "/bluefox_fisheye_uv_markers_test/image_%02d.jpg", i);
@@ -271,6 +305,71 @@ TEST_F(UvdarNodeTest, BadImagesAreDroppedCountedAndTheNodeGoesOn) {
   EXPECT_EQ(points_.size(), 1u);
   EXPECT_EQ(blinkers_.size(), 1u);
   EXPECT_TRUE(node_->running());
+}
+
+// A neighbor blinking ID 5, 3 m to the left (in the left camera's view, level, yaw 0), rendered
+// into 1.5 s of 60 fps frames by the simulator's renderer: once decoded, the node's fixes and
+// tracks give ID 5 near the truth, with a positive-definite position covariance.
+TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
+  using namespace uvswarm;
+  const uvdar::OcamModel camera = uvdar::load_ocam_model(kRealDir + "/calib_results_bf_uv_fe.txt");
+  const uvdar::CameraMount left = uvdar::camera_rig("three").front();
+  ASSERT_EQ(left.name, "left");
+  const uvdar::LedLayout layout = uvdar::quadrotor_layout();
+  const uvdar::Codebook book = uvdar::binary_codebook();
+  const uvdar::RenderParams params = uvdar::default_render_params();
+  world::Rng seed_rng(1, 0, 100), rng(1, 0, 101);
+  const uvdar::Renderer renderer(params, seed_rng);
+  constexpr int kId = 5;
+  const geometry::Vec3 target_B(0.0, 3.0, 0.0);  // truth, observer's B, m
+  std::vector<std::uint8_t> frame;
+  for (int k = 0; k < 90; ++k) {
+    std::vector<uvdar::Blob> blobs;
+    if (book.bit(kId, k)) {
+      for (const uvdar::Led& led : layout.leds) {
+        const geometry::Vec3 p_B = target_B + led.p_B;  // target level with yaw 0: its B is ours shifted
+        const geometry::Vec3 to_lens = left.t_BC_m - p_B;
+        const double cos_off = led.axis_B.dot(to_lens.normalized());
+        const double intensity = layout.relative_intensity(cos_off);
+        if (intensity <= 0.0) continue;
+        const uvdar::Pixel px = uvdar::project_C(camera, left.R_BC.transpose() * (p_B - left.t_BC_m));
+        blobs.push_back({px.col_px, px.row_px, uvdar::led_energy_dn(params, to_lens.norm(), intensity, 1.0)});
+      }
+    }
+    renderer.render(blobs, {}, nullptr, rng, frame);
+    Image img;
+    img.header.stamp = ros::Time(200.0 + k / book.bit_rate_hz);
+    img.width = static_cast<std::uint32_t>(params.width_px);
+    img.height = static_cast<std::uint32_t>(params.height_px);
+    img.encoding = "mono8";
+    img.step = img.width;
+    img.data.assign(frame.begin(), frame.end());
+    ASSERT_TRUE(publish_and_wait(img)) << "frame " << k;
+  }
+  ASSERT_TRUE(wait_for([this] {
+    std::lock_guard<std::mutex> lock(poses_mutex_);
+    return !filtered_.empty() && !filtered_.back().poses.empty();
+  }, 5s)) << "no confirmed track";
+  std::lock_guard<std::mutex> lock(poses_mutex_);
+  const auto check = [&](const PoseArray& a, const char* what) {
+    ASSERT_EQ(a.poses.size(), 1u) << what;
+    const auto& p = a.poses[0];
+    EXPECT_EQ(p.id, static_cast<std::uint64_t>(kId)) << what;
+    EXPECT_EQ(std::string(a.header.frame_id.c_str()), "fcu") << what;
+    const geometry::Vec3 est(p.pose.position.x, p.pose.position.y, p.pose.position.z);
+    // Distance: 0.23 m off here (deterministic: seeded renderer, every frame answered before the
+    // next); uvdar-eval's 2-10 m distance RMSE is 0.2-0.26 m (docs/uvdar.md). 0.5 m still catches a
+    // wrong frame or axis (the mirrored side is 6 m off). Bearing: within 0.05 rad.
+    EXPECT_LT((est - target_B).norm(), 0.5) << what << ": (" << est.transpose() << ")";
+    EXPECT_GT(est.normalized().dot(target_B.normalized()), std::cos(0.05)) << what << ": (" << est.transpose() << ")";
+    for (int i = 0; i < 3; ++i) EXPECT_GT(p.covariance[static_cast<std::size_t>(7 * i)], 0.0) << what;
+    EXPECT_EQ(p.covariance[1], p.covariance[6]) << what << ": symmetric";
+  };
+  const auto last_measured = std::find_if(measured_.rbegin(), measured_.rend(), [](const PoseArray& a) { return !a.poses.empty(); });
+  ASSERT_NE(last_measured, measured_.rend()) << "no fix";
+  check(*last_measured, "measuredPoses");
+  check(filtered_.back(), "filteredPoses");
+  EXPECT_EQ(dropped_.load(), 0);
 }
 
 }  // namespace
