@@ -2,18 +2,17 @@
 // the inflation into virtual particles (own radius, braking margin), and the laser's extraction with
 // the hold of a garbage scan.
 #include "uvswarm/agent/obstacle_perception.hpp"
+#include "scan_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <vector>
 
 namespace uvswarm::agent {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 void expect_near(const Vec3& actual, const Vec3& expected, double tol) {
   EXPECT_NEAR((actual - expected).norm(), 0.0, tol) << "actual " << actual.transpose() << ", expected "
@@ -90,22 +89,7 @@ TEST(ObstaclePerception, TheBrakingMarginGrowsWithTheSquareOfTheSpeed) {
   EXPECT_NEAR(particles(o, fast).at(0).x_m.x(), 4.0, 1e-12);  // r' = 2.
 }
 
-// A level 1600-beam scan of a circle of `radius_m` centred at c_H (exact ranges).
-lidar::LaserScan scan_of_circle(double t_s, const Vec3& c_H, double radius_m) {
-  lidar::LaserScan s;
-  s.fresh = true;
-  s.t_s = t_s;
-  s.angle_min_rad = -kPi;
-  s.angle_increment_rad = 2 * kPi / 1600;
-  s.ranges_m.assign(1600, std::numeric_limits<float>::infinity());
-  for (int k = 0; k < 1600; ++k) {
-    const double a = s.angle_min_rad + k * s.angle_increment_rad;
-    const double proj = c_H.x() * std::cos(a) + c_H.y() * std::sin(a);
-    const double disc = proj * proj - (c_H.squaredNorm() - radius_m * radius_m);
-    if (proj > 0 && disc >= 0) s.ranges_m[k] = static_cast<float>(proj - std::sqrt(disc));
-  }
-  return s;
-}
+using fixtures::scan_of_circle;
 
 TEST(ObstaclePerception, AGarbageScanHoldsTheLastObstaclesForTheHoldThenDropsThem) {
   ObstaclePerceptionParams p;

@@ -37,6 +37,7 @@
 
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
+#include "scan_fixtures.hpp"
 
 namespace {
 
@@ -751,22 +752,7 @@ TEST(Onboard, DelayedDetectionsArePlacedWithTheOwnStateAtMeasurementTime) {
   expect_near(ob.trace().out.f_b, swarm::boids_force(truth, cfg.model), 1e-9);
 }
 
-// A level 1600-beam scan (RPLiDAR A3 header) of a circle of `radius_m` centred at c_H (exact ranges).
-uvswarm::lidar::LaserScan scan_of_circle(double t_s, const Vec3& c_H, double radius_m) {
-  uvswarm::lidar::LaserScan s;
-  s.fresh = true;
-  s.t_s = t_s;
-  s.angle_min_rad = -kPi;
-  s.angle_increment_rad = 2 * kPi / 1600;
-  s.ranges_m.assign(1600, std::numeric_limits<float>::infinity());
-  for (int k = 0; k < 1600; ++k) {
-    const double a = s.angle_min_rad + k * s.angle_increment_rad;
-    const double proj = c_H.x() * std::cos(a) + c_H.y() * std::sin(a);
-    const double disc = proj * proj - (c_H.squaredNorm() - radius_m * radius_m);
-    if (proj > 0 && disc >= 0) s.ranges_m[k] = static_cast<float>(proj - std::sqrt(disc));
-  }
-  return s;
-}
+using uvswarm::agent::fixtures::scan_of_circle;
 
 TEST(Onboard, LidarScansBecomeVirtualParticlesAndGarbageIsHeldThenDropped) {
   AgentConfig cfg = base_config();
