@@ -26,7 +26,29 @@ std::uint64_t pair_key(int a, int b) {
 
 }  // namespace
 
-Simulator::Simulator(const Scenario& sc, int threads)
+agent::AgentConfig agent_config(const Scenario& sc, int i) {
+  agent::AgentConfig c = sc.swarm.agent;
+  if (sc.flight.model == FlightModel::kFull) {
+    c.mission.takeoff_altitude_m = sc.swarm.start.positions_W[static_cast<std::size_t>(i)].z();
+    c.radio_id = i;
+  }
+  return c;
+}
+
+AgentStatus status_of(const agent::Onboard& a) {
+  AgentStatus s;
+  if (const agent::FlightStack* st = a.flight_stack()) {
+    s.estimate = st->flight_estimate();
+    s.takeoff_done_s = st->takeoff_done_s();
+    s.landed_s = st->landed_s();
+    s.mpc = st->mpc_stats();
+  }
+  s.avoidance_manoeuvres = a.avoidance_manoeuvres();
+  s.lidar = a.lidar_counts();
+  return s;
+}
+
+Simulator::Simulator(const Scenario& sc, int threads, AgentLink* link)
     : sc_(sc),
       pool_(std::max(1, threads)),
       obstacles_(sc.world, std::max(sc.obstacles.range_m, 1.0)),
@@ -44,15 +66,18 @@ Simulator::Simulator(const Scenario& sc, int threads)
     // Every UAV rests on the ground below its start position and climbs to its start altitude.
     flight_ = std::make_unique<FlightSim>(sc);
     for (int i = 0; i < n; ++i) {
-      agent::AgentConfig c = sc.swarm.agent;
-      c.mission.takeoff_altitude_m = sc.swarm.start.positions_W[i].z();
-      c.radio_id = i;
-      agents_.emplace_back(std::move(c));
+      agents_.emplace_back(agent_config(sc, i));
       state_.p_W[i] = flight_->body(i).p_W;
     }
     estimate_error_.assign(n, {});
   } else {
-    for (int i = 0; i < n; ++i) agents_.emplace_back(sc.swarm.agent);
+    for (int i = 0; i < n; ++i) agents_.emplace_back(agent_config(sc, i));
+  }
+  if (link) {
+    UVSWARM_CHECK(!sc.flight.collision_avoidance, "the supervisor's radio is relayed in process only");
+    link_ = link;
+    remote_commands_.resize(n);
+    remote_status_.resize(n);
   }
   frames_.resize(n);
   for (auto& f : frames_) {
@@ -138,34 +163,39 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
       frame.obstacles_updated = true;
     }
 
-    agent::Command cmd = agents_[i].step(frame);
-    if (!cmd.v_ref_W.allFinite() || !std::isfinite(cmd.yaw_ref_rad)) {
-      // A numerical fault in the onboard software: hover, and count it.
-      ++nonfinite_[i];
-      cmd.v_ref_W.setZero();
-      cmd.yaw_ref_rad = state_.yaw_rad[i];
-    }
-    if (flight_ && !cmd.throttle.allFinite()) {
-      // The same fault in the flight stack: hold the hover throttle, and count it.
-      ++nonfinite_[i];
-      cmd.throttle.setConstant(sc_.flight.airframe.motor_count, flight::Airframe(sc_.flight.airframe).hover_throttle());
-    }
-    commands_[i] = cmd;
-    if (flight_) {
-      // The estimate this command was made from, against the truth at the same time.
-      const flight::FlightEstimate& e = agents_[i].flight_stack()->flight_estimate();
-      if (e.valid) {
-        EstimateError& err = estimate_error_[i];
-        const Vec3 dp = e.p_W - state_.p_W[i];
-        err.p2 += dp.squaredNorm();
-        err.h2 += dp.head<2>().squaredNorm();
-        err.z2 += dp.z() * dp.z();
-        err.v2 += (e.v_W - state_.v_W[i]).squaredNorm();
-        Vec3 bias = flight_->gnss_state(i).bias_W;
-        if (sc_.flight.range_finder) bias.z() = 0.0;
-        err.c2 += (dp - bias).squaredNorm();
-        ++err.n;
-      }
+    if (link_) continue;  // The agents answer in step(), all at once.
+    const agent::Command& cmd = agents_[i].step(frame);
+    accept_command(i, cmd, flight_ ? &agents_[i].flight_stack()->flight_estimate() : nullptr);
+  }
+}
+
+void Simulator::accept_command(int i, agent::Command cmd, const flight::FlightEstimate* estimate) {
+  if (!cmd.v_ref_W.allFinite() || !std::isfinite(cmd.yaw_ref_rad)) {
+    // A numerical fault in the onboard software: hover, and count it.
+    ++nonfinite_[i];
+    cmd.v_ref_W.setZero();
+    cmd.yaw_ref_rad = state_.yaw_rad[i];
+  }
+  if (flight_ && !cmd.throttle.allFinite()) {
+    // The same fault in the flight stack: hold the hover throttle, and count it.
+    ++nonfinite_[i];
+    cmd.throttle.setConstant(sc_.flight.airframe.motor_count, flight::Airframe(sc_.flight.airframe).hover_throttle());
+  }
+  commands_[i] = cmd;
+  if (flight_) {
+    // The estimate this command was made from, against the truth at the same time.
+    const flight::FlightEstimate& e = *estimate;
+    if (e.valid) {
+      EstimateError& err = estimate_error_[i];
+      const Vec3 dp = e.p_W - state_.p_W[i];
+      err.p2 += dp.squaredNorm();
+      err.h2 += dp.head<2>().squaredNorm();
+      err.z2 += dp.z() * dp.z();
+      err.v2 += (e.v_W - state_.v_W[i]).squaredNorm();
+      Vec3 bias = flight_->gnss_state(i).bias_W;
+      if (sc_.flight.range_finder) bias.z() = 0.0;
+      err.c2 += (dp - bias).squaredNorm();
+      ++err.n;
     }
   }
 }
@@ -273,14 +303,22 @@ void Simulator::step(RunObserver* sample) {
   if (uv_) uv_grid_.build(state_.p_W, sc_.neighbors.uvdar.max_range_m);
   if (obstacle_tick && lidar_) lidar_grid_.build(state_.p_W, lidar_->query_radius_m());
   const int n = sc_.swarm.count;
+  // Software-in-the-loop: every frame out, every command of this tick back (lockstep).
+  const auto decide_remote = [&] {
+    link_->exchange(state_.tick, frames_, remote_commands_, remote_status_);
+    for (int i = 0; i < n; ++i) accept_command(i, remote_commands_[i], flight_ ? &remote_status_[i].estimate : nullptr);
+  };
+  if (link_) sample = nullptr;  // The onboard state is in the agents' processes.
   // Rendering and decoding UV frames is heavy: worth the workers from two agents on.
   if (n < (uv_ ? 2 : kMinParallelAgents)) {
     // Waking workers costs more than a handful of agents.
     sense_and_decide(0, n, neighbor_tick, obstacle_tick);
+    if (link_) decide_remote();
     if (sample) sample->on_sample(*this);
     fly(0, n);
   } else {
     pool_.parallel_for(n, [&](int b, int e) { sense_and_decide(b, e, neighbor_tick, obstacle_tick); });
+    if (link_) decide_remote();
     if (sample) sample->on_sample(*this);
     pool_.parallel_for(n, [&](int b, int e) { fly(b, e); });
   }
@@ -399,14 +437,14 @@ RunSummary Simulator::run(RunObserver* obs) {
     EstimateError sum;
     long iterations = 0;
     for (std::size_t i = 0; i < agents_.size(); ++i) {
-      const agent::FlightStack* st = agents_[i].flight_stack();
-      if (st->takeoff_done_s()) {
+      const AgentStatus st = link_ ? remote_status_[i] : status_of(agents_[i]);
+      if (st.takeoff_done_s) {
         ++fs.took_off;
-        fs.takeoff_time_max_s = std::max(fs.takeoff_time_max_s, *st->takeoff_done_s());
+        fs.takeoff_time_max_s = std::max(fs.takeoff_time_max_s, *st.takeoff_done_s);
       }
-      if (st->landed_s()) ++fs.landed;
-      fs.avoidance_manoeuvres += agents_[i].avoidance_manoeuvres();
-      const flight::MpcStats& m = st->mpc_stats();
+      if (st.landed_s) ++fs.landed;
+      fs.avoidance_manoeuvres += st.avoidance_manoeuvres;
+      const flight::MpcStats& m = st.mpc;
       fs.mpc_solves += m.solves;
       iterations += m.iterations;
       fs.mpc_max_iterations = std::max(fs.mpc_max_iterations, m.max_iterations);
@@ -430,8 +468,8 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.lidar_scans = lidar_->scans();
     summary_.lidar_injected_garbage = lidar_->garbage_scans();
     summary_.lidar = {};
-    for (const agent::Onboard& a : agents_) {
-      const agent::LidarCounts& c = a.lidar_counts();
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const agent::LidarCounts c = link_ ? remote_status_[i].lidar : agents_[i].lidar_counts();
       summary_.lidar.scans += c.scans;
       summary_.lidar.garbage_scans += c.garbage_scans;
       summary_.lidar.invalid_returns += c.invalid_returns;

@@ -90,6 +90,35 @@ struct RunSummary {
 
 class Simulator;
 
+/// Agent i's configuration as the simulator builds it: the scenario's, with (full flight) its own
+/// take-off altitude and radio priority. A software-in-the-loop node resolves its agent with it.
+agent::AgentConfig agent_config(const Scenario& scenario, int i);
+
+/// What the simulator reads of an agent besides its command: the full flight level's estimate (for
+/// the estimator's error against the truth) and the counters of the run's report.
+struct AgentStatus {
+  flight::FlightEstimate estimate;        ///< The estimate the command was made from (valid: full flight, initialised).
+  std::optional<double> takeoff_done_s;   ///< Full flight: when the take-off was complete, s.
+  std::optional<double> landed_s;         ///< Full flight: when it landed, s.
+  flight::MpcStats mpc;                   ///< Full flight: the MPC's counters.
+  long avoidance_manoeuvres = 0;          ///< The supervisor's manoeuvres.
+  agent::LidarCounts lidar;               ///< The laser extraction's counts.
+};
+/// The status of an in-process agent.
+AgentStatus status_of(const agent::Onboard& a);
+
+/// Runs the agents outside the simulator (software-in-the-loop: sim/ knows no transport). Each
+/// tick the simulator hands over every agent's frame and takes back every agent's command of that
+/// very tick, with its status: lockstep.
+class AgentLink {
+ public:
+  virtual ~AgentLink() = default;
+  /// Blocks until commands[i] and status[i] of every agent answer frames[i] of `tick`; throws
+  /// std::runtime_error when an agent cannot answer.
+  virtual void exchange(long tick, const std::vector<agent::SensorFrame>& frames, std::vector<agent::Command>& commands,
+                        std::vector<AgentStatus>& status) = 0;
+};
+
 /// Receives outputs as the run goes (the recorder writes files; tests keep rows).
 struct RunObserver {
   virtual ~RunObserver() = default;
@@ -103,8 +132,10 @@ struct RunObserver {
 
 class Simulator {
  public:
-  /// `threads` >= 1. The scenario must outlive the simulator.
-  Simulator(const Scenario& scenario, int threads);
+  /// `threads` >= 1. The scenario must outlive the simulator. With `link` (which must outlive it
+  /// too), the agents are stepped through it instead of in process; `onboard(i)` then holds
+  /// agent i unstepped, and observers get no on_sample.
+  Simulator(const Scenario& scenario, int threads, AgentLink* link = nullptr);
 
   /// Runs the whole scenario.
   RunSummary run(RunObserver* observer = nullptr);
@@ -129,6 +160,8 @@ class Simulator {
 
  private:
   void sense_and_decide(int begin, int end, bool neighbor_tick, bool obstacle_tick);
+  // The numerical-fault guard, and (full flight) the estimate's error: agent i's command of this tick.
+  void accept_command(int i, agent::Command cmd, const flight::FlightEstimate* estimate);
   void fly(int begin, int end);
   void check_contacts();
   void track_smoothness();  // After check_contacts: this tick's goal progress closes the legs.
@@ -142,6 +175,9 @@ class Simulator {
   std::vector<agent::Onboard> agents_;
   std::vector<agent::SensorFrame> frames_;
   std::vector<agent::Command> commands_;
+  AgentLink* link_ = nullptr;               // Software-in-the-loop: the agents are elsewhere.
+  std::vector<agent::Command> remote_commands_;
+  std::vector<AgentStatus> remote_status_;  // The agents' status as of the last exchange.
   // flight.collision_avoidance: the supervisor's radio (an ideal broadcast: every message reaches every
   // other UAV one tick later). The only communication, and only when the scenario asks for it.
   std::vector<agent::PredictionMessage> radio_inbox_, radio_outbox_;
