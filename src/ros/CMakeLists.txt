@@ -7,7 +7,7 @@ set(UVSWARM_ROS_MSG_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/msg_include)
 set(_msg_headers "")
 # A system mrs_msgs (the MRS UAV system installed) is used instead of the copy.
 find_package(mrs_msgs QUIET)
-set(_packages uvdar_core)
+set(_packages uvdar_core uvswarm_msgs)
 if(mrs_msgs_FOUND)
   message(STATUS "ROS: using the system's mrs_msgs (${mrs_msgs_DIR})")
 else()
@@ -50,3 +50,16 @@ add_dependencies(uvswarm_ros_deps uvswarm_ros_msgs_gen)
 add_executable(uvswarm_uvdar_node uvdar_node.cpp)
 target_link_libraries(uvswarm_uvdar_node PRIVATE uvswarm_uvdar uvswarm_ros_deps)
 set_target_properties(uvswarm_uvdar_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Software-in-the-loop (`uvswarm run --sil ros1`): one UAV's whole agent::Onboard per node. It links
+# uvswarm_sim for the scenario loader and sim::agent_config only (the agent's configuration is
+# resolved exactly as the simulator does); nothing of the simulator runs in it.
+add_executable(uvswarm_onboard_node onboard_node.cpp)
+target_link_libraries(uvswarm_onboard_node PRIVATE uvswarm_sim uvswarm_ros_deps)
+target_include_directories(uvswarm_onboard_node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_target_properties(uvswarm_onboard_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# roslaunch finds a node by its package: build/bin is the package `uvswarm` (ROS_PACKAGE_PATH=build/bin).
+file(WRITE ${CMAKE_BINARY_DIR}/bin/package.xml
+  "<?xml version=\"1.0\"?>\n<package format=\"2\">\n  <name>uvswarm</name>\n  <version>0.0.0</version>\n"
+  "  <description>uvswarm's ROS 1 nodes (built executables; docs/ros.md)</description>\n"
+  "  <maintainer email=\"uvswarm@localhost\">uvswarm</maintainer>\n  <license>see the repository</license>\n</package>\n")

@@ -12,6 +12,8 @@
 #include <sensor_msgs/Image.h>
 #include <std_msgs/UInt64.h>
 #include <uvdar_core/ImagePointsWithFloatStamped.h>
+#include <uvswarm_msgs/Command.h>
+#include <uvswarm_msgs/SensorFrame.h>
 
 namespace uvswarm::ros1 {
 
@@ -35,5 +37,8 @@ using ImagePoints = uvdar_core::ImagePointsWithFloatStamped_<Allocator<void>>;
 using Point2D = uvdar_core::Point2DWithFloat_<Allocator<void>>;
 using PoseArray = mrs_msgs::PoseWithCovarianceArrayStamped_<Allocator<void>>;
 using PoseIdentified = mrs_msgs::PoseWithCovarianceIdentified_<Allocator<void>>;
+// Software-in-the-loop (sil_convert.hpp).
+using SilFrame = uvswarm_msgs::SensorFrame_<Allocator<void>>;
+using SilCommand = uvswarm_msgs::Command_<Allocator<void>>;
 
 }  // namespace uvswarm::ros1

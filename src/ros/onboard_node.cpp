@@ -1,0 +1,122 @@
+// uvswarm_onboard_node: one UAV's whole onboard software (agent::Onboard) as a ROS 1 node, for
+// software-in-the-loop (`uvswarm run --sil ros1`, docs/ros.md). Conversion and timing only.
+//
+//   in:  sensor_frame     uvswarm_msgs/SensorFrame: this UAV's sensors of one simulator tick
+//   out: command          uvswarm_msgs/Command: the answer to that frame, stamped with its tick
+//        ~dropped_frames  std_msgs/UInt64 (latched): frames dropped as bad input
+//
+// Lockstep: every frame is answered by exactly one command, in the frame's tick and time; nothing
+// depends on the wall clock. The agent's configuration is resolved exactly as the simulator does
+// (sim::agent_config) from ~scenario (a scenario file), ~agent (its index), ~seed (a string: a
+// 64-bit seed; empty: the file's) and ~set (a list of "key=value" overrides, as `--set`).
+#include <ros/ros.h>
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ros_messages.hpp"
+#include "sil_convert.hpp"
+#include "uvswarm/agent/onboard.hpp"
+#include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/sim/simulator.hpp"
+#include "uvswarm/world/yaml_reader.hpp"
+
+namespace {
+
+using namespace uvswarm;
+
+agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
+  std::string path, seed_text;
+  int index = -1;
+  std::vector<std::string> sets;
+  if (!pnh.getParam("scenario", path) || path.empty()) throw world::InputError("~scenario: a scenario file is required");
+  if (!pnh.getParam("agent", index)) throw world::InputError("~agent: the agent's index is required");
+  pnh.getParam("seed", seed_text);
+  if (pnh.hasParam("set") && !pnh.getParam("set", sets)) throw world::InputError("~set: expected a list of strings");
+  std::optional<std::uint64_t> seed;
+  if (!seed_text.empty()) {
+    std::size_t used = 0;
+    try {
+      seed = std::stoull(seed_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != seed_text.size()) throw world::InputError("~seed: " + seed_text + ": not an unsigned integer");
+  }
+  const sim::Scenario sc = sim::load_scenario(path, sets, seed);
+  if (index < 0 || index >= sc.swarm.count)
+    throw world::InputError("~agent: " + std::to_string(index) + ": the scenario has " + std::to_string(sc.swarm.count) + " UAVs");
+  return sim::agent_config(sc, index);
+}
+
+class OnboardNode {
+ public:
+  OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config) : onboard_(std::move(config)) {
+    command_pub_ = nh.advertise<ros1::SilCommand>("command", 10);
+    dropped_pub_ = pnh.advertise<ros1::UInt64>("dropped_frames", 1, /*latch=*/true);
+    publish_dropped();
+    // No Nagle: one small message each way per tick.
+    frame_sub_ = nh.subscribe<ros1::SilFrame>(
+        "sensor_frame", 10, [this](const boost::shared_ptr<const ros1::SilFrame>& m) { on_frame(*m); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  }
+
+ private:
+  void on_frame(const ros1::SilFrame& m) {
+    const char* bad = nullptr;
+    if (!std::isfinite(m.t_s)) bad = "a non-finite time";
+    else if (last_tick_ && m.tick <= *last_tick_) bad = "a tick not after the previous frame's";
+    else if (m.t_s < last_t_s_) bad = "a time before the previous frame's";
+    if (bad) {
+      ++dropped_;
+      ROS_WARN_THROTTLE(1.0, "uvswarm_onboard_node: dropped the frame of tick %llu: %s (%llu dropped so far)",
+                        static_cast<unsigned long long>(m.tick), bad, static_cast<unsigned long long>(dropped_));
+      publish_dropped();
+      return;
+    }
+    last_tick_ = m.tick;
+    last_t_s_ = m.t_s;
+    ros1::from_msg(m, frame_);
+    const agent::Command& c = onboard_.step(frame_);
+    ros1::to_msg(c, sim::status_of(onboard_), static_cast<long>(m.tick), m.t_s, command_);
+    command_pub_.publish(command_);
+  }
+
+  void publish_dropped() {
+    ros1::UInt64 msg;
+    msg.data = dropped_;
+    dropped_pub_.publish(msg);
+  }
+
+  agent::Onboard onboard_;
+  agent::SensorFrame frame_;  // Kept between frames: its containers keep their capacity.
+  ros1::SilCommand command_;
+  std::optional<std::uint64_t> last_tick_;
+  double last_t_s_ = -1e300;
+  std::uint64_t dropped_ = 0;
+  ros::Publisher command_pub_, dropped_pub_;
+  ros::Subscriber frame_sub_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "uvswarm_onboard_node");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  try {
+    OnboardNode node(nh, pnh, resolve_config(pnh));
+    ros::spin();
+  } catch (const world::InputError& e) {
+    std::fprintf(stderr, "uvswarm_onboard_node: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvswarm_onboard_node: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
