@@ -31,6 +31,9 @@
 #include "uvswarm/sim/uvdar_eval.hpp"
 #include "uvswarm/uvdar/detector.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
+#ifdef UVSWARM_SIL_ROS1
+#include "sil_ros1.hpp"  // src/ros: linked only when UVSWARM_ROS is on.
+#endif
 
 namespace uvswarm::cli {
 namespace {
@@ -69,9 +72,9 @@ class ProgressObserver : public sim::RunObserver {
   std::chrono::steady_clock::time_point start_;
 };
 
-nlohmann::ordered_json simulate(const sim::Scenario& s, int threads, sim::RunObserver* obs) {
+nlohmann::ordered_json simulate(const sim::Scenario& s, int threads, sim::RunObserver* obs, sim::AgentLink* link = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
-  sim::Simulator simulator(s, threads);
+  sim::Simulator simulator(s, threads, link);
   const sim::RunSummary r = simulator.run(obs);
   sim::RunInfo info;
   info.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -113,16 +116,49 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
 }
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
-            const std::vector<std::string>& sets, bool quiet, int threads) {
+            const std::vector<std::string>& sets, bool quiet, int threads, const std::string& sil, bool sil_external) {
   const sim::Scenario s = sim::load_scenario(scenario, sets, seed);
   if (!quiet)
     for (const std::string& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", scenario.c_str(), w.c_str());
+  if (sil_external && sil.empty()) throw world::InputError("--sil-external: only with --sil ros1");
+#ifndef UVSWARM_SIL_ROS1
+  if (!sil.empty())
+    throw world::InputError("--sil ros1: this uvswarm was built without ROS 1: run scripts/install-deps.sh (Debian's "
+                            "ROS 1 packages), then rebuild (cmake -DUVSWARM_ROS=ON)");
+#endif
   if (out.empty()) out = "results/" + s.name;
   StagedDir dir(out);
   sim::CsvRecorder recorder(dir.path(), s);
   ProgressBar bar(s.name, quiet);
   ProgressObserver progress(&recorder, bar, s.duration_s);
-  const auto summary = simulate(s, threads, &progress);
+  nlohmann::ordered_json summary;
+  if (sil.empty()) {
+    summary = simulate(s, threads, &progress);
+  } else {
+#ifdef UVSWARM_SIL_ROS1
+    // Software-in-the-loop: every agent in its own uvswarm_onboard_node process, over ROS 1.
+    if (const std::string why = sil::unsupported(s); !why.empty()) throw world::InputError("--sil ros1: " + why);
+    sil::Ros1Options o;
+    o.scenario_path = std::filesystem::absolute(scenario).string();
+    o.seed = seed;
+    o.sets = sets;
+    o.out_dir = dir.path();
+    o.node_executable = (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "uvswarm_onboard_node").string();
+    o.poll = [] {
+      if (g_interrupted) throw Interrupted{};
+    };
+    o.start_nodes = !sil_external;
+    if (sil_external) o.connect_timeout_s = 600.0;
+    sil::write_launch(s, o, dir.path() + "/sil.launch");
+    if (sil_external)
+      std::fprintf(stderr, "waiting up to 600 s for %d onboard nodes: start them with roslaunch %s/sil.launch\n",
+                   s.swarm.count, dir.path().c_str());
+    std::unique_ptr<sil::Ros1Link> link = sil::start(s, o);
+    summary = simulate(s, threads, &progress, link.get());
+    if (!quiet) std::fprintf(stderr, "%s\n", link->timing().c_str());
+    link.reset();  // Stops the nodes (and a roscore it started) before the directory is committed.
+#endif
+  }
   bar.finish();
   recorder.close();
   write_text(dir.path() + "/summary.json", summary.dump(2) + "\n");
@@ -598,6 +634,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets, grids;
   bool quiet = false;
   int threads = default_threads(), jobs = default_threads();
+  std::string sil;  // run --sil: "ros1", or empty (in process).
+  bool sil_external = false;
 
   auto* run = app.add_subcommand("run", "Run one scenario; write DIR/summary.json, metrics.csv, trajectories.csv.");
   run->add_option("scenario", scenario, "Scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
@@ -608,6 +646,11 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "Override a scenario key, e.g. --set perception.neighbors.model=noisy (repeatable)");
   run->add_flag("--quiet,-q", quiet, "Print nothing but errors");
   run->add_option("--threads", threads, "Worker threads (results are identical for any count)")->check(CLI::Range(1, 256));
+  run->add_option("--sil", sil, "Software-in-the-loop: every UAV's onboard software in its own ROS 1 node "
+                                "(uvswarm_onboard_node), in lockstep; writes DIR/sil.launch (docs/ros.md)")
+      ->check(CLI::IsMember({"ros1"}));
+  run->add_flag("--sil-external", sil_external, "With --sil: start no onboard node, wait for nodes started elsewhere "
+                                                "(roslaunch DIR/sil.launch, e.g. on other machines)");
 
   auto* sweep = app.add_subcommand("sweep", "Run the cartesian product of --grid values and --seeds, in parallel; "
                                             "write DIR/sweep.csv (one row per run).");
@@ -704,7 +747,7 @@ int main(int argc, char** argv) {
         if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + seed_text + ": give one seed");
         seed = seeds.front();
       }
-      return cmd_run(scenario, out, seed, sets, quiet, threads);
+      return cmd_run(scenario, out, seed, sets, quiet, threads, sil, sil_external);
     }
     if (*campaign) {
       const auto seeds = parse_seeds(campaign_seed);

@@ -63,3 +63,12 @@ file(WRITE ${CMAKE_BINARY_DIR}/bin/package.xml
   "<?xml version=\"1.0\"?>\n<package format=\"2\">\n  <name>uvswarm</name>\n  <version>0.0.0</version>\n"
   "  <description>uvswarm's ROS 1 nodes (built executables; docs/ros.md)</description>\n"
   "  <maintainer email=\"uvswarm@localhost\">uvswarm</maintainer>\n  <license>see the repository</license>\n</package>\n")
+
+# The simulator's side, linked into the `uvswarm` command (src/CMakeLists.txt defines it; it
+# includes only the ROS-free sil_ros1.hpp and calls it when UVSWARM_SIL_ROS1 is defined).
+add_library(uvswarm_sil_ros1 STATIC sil_ros1.cpp)
+target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps)
+target_include_directories(uvswarm_sil_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvswarm PRIVATE uvswarm_sil_ros1)
+target_compile_definitions(uvswarm PRIVATE UVSWARM_SIL_ROS1)
+add_dependencies(uvswarm uvswarm_onboard_node)

@@ -16,3 +16,15 @@ target_compile_definitions(test_ros_nodes PRIVATE
 add_dependencies(test_ros_nodes uvswarm_uvdar_node)
 gtest_discover_tests(test_ros_nodes WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 RUN_SERIAL FALSE)
+
+# Software-in-the-loop: the messages' round trip, and `uvswarm run --sil ros1` against the in-process
+# run (uvswarm starts 4 uvswarm_onboard_node processes, and a roscore on a free loopback port).
+add_executable(test_ros_sil sil_test.cpp)
+target_link_libraries(test_ros_sil PRIVATE uvswarm_sim uvswarm_ros_deps nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_include_directories(test_ros_sil PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+target_compile_definitions(test_ros_sil PRIVATE
+  UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
+  UVSWARM_CLI="$<TARGET_FILE:uvswarm>")
+add_dependencies(test_ros_sil uvswarm uvswarm_onboard_node)
+gtest_discover_tests(test_ros_sil WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

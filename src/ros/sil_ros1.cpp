@@ -1,0 +1,366 @@
+// `uvswarm run --sil ros1`: the simulator as a ROS 1 node (docs/ros.md). Per UAV i it publishes
+// /uav<i>/sensor_frame and subscribes /uav<i>/command; /clock follows the simulated time. Each
+// tick waits for every UAV's command of that tick (lockstep), so the run is the in-process run.
+#include "sil_ros1.hpp"
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+#include "ros_messages.hpp"
+#include "sil_convert.hpp"
+
+namespace uvswarm::sil {
+
+namespace {
+
+using Clock = rosgraph_msgs::Clock_<ros1::Allocator<void>>;
+using steady = std::chrono::steady_clock;
+
+// A process this command started, in its own process group; stopped (SIGINT, then SIGKILL) with
+// this object, and sent SIGTERM by the kernel if uvswarm dies first.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv, const std::string& log_path) : name_(argv.front()), log_(log_path) {
+    pid_ = fork();
+    if (pid_ < 0) throw std::runtime_error("fork: cannot start " + name_);
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        close(fd);
+      }
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      std::perror(args[0]);
+      _exit(127);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() { stop(); }
+
+  /// False once it exited.
+  bool running() {
+    if (pid_ <= 0) return false;
+    if (waitpid(pid_, nullptr, WNOHANG) == 0) return true;
+    pid_ = -1;
+    return false;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(-pid_, SIGINT);
+    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    kill(-pid_, SIGKILL);  // The whole group: roscore's rosmaster and rosout too.
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  /// Its log's path and last lines, for an error message (the run's directory is removed on failure).
+  std::string log() const {
+    std::ifstream f(log_);
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(f, l);) {
+      lines.push_back(l);
+      if (lines.size() > 5) lines.erase(lines.begin());
+    }
+    std::string out = log_;
+    for (const auto& l : lines) out += "\n  | " + l;
+    return out;
+  }
+
+ private:
+  std::string name_, log_;
+  pid_t pid_ = -1;
+};
+
+struct MasterUri {
+  std::string host;
+  int port = 11311;
+};
+
+MasterUri parse_uri(const std::string& uri) {
+  // http://HOST:PORT[/]
+  MasterUri m;
+  std::string rest = uri;
+  const std::string scheme = "http://";
+  if (rest.rfind(scheme, 0) == 0) rest = rest.substr(scheme.size());
+  while (!rest.empty() && rest.back() == '/') rest.pop_back();
+  const auto colon = rest.rfind(':');
+  m.host = rest.substr(0, colon);
+  if (colon != std::string::npos) m.port = std::atoi(rest.substr(colon + 1).c_str());
+  if (m.host.empty() || m.port <= 0 || m.port > 65535) throw std::runtime_error("ROS_MASTER_URI " + uri + ": expected http://HOST:PORT");
+  return m;
+}
+
+bool is_loopback(const std::string& host) {
+  return host == "localhost" || host == "127.0.0.1" || host.rfind("127.", 0) == 0 || host == "::1";
+}
+
+// Something listens on host:port (the master's XML-RPC port).
+bool reachable(const MasterUri& m) {
+  addrinfo hints{}, *res = nullptr;
+  hints.ai_socktype = SOCK_STREAM;
+  if (getaddrinfo(m.host.c_str(), std::to_string(m.port).c_str(), &hints, &res) != 0) return false;
+  bool ok = false;
+  for (addrinfo* a = res; a && !ok; a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (fd < 0) continue;
+    ok = connect(fd, a->ai_addr, a->ai_addrlen) == 0;
+    close(fd);
+  }
+  freeaddrinfo(res);
+  return ok;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '&') o += "&amp;";
+    else if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string seed_text(const Ros1Options& o) { return o.seed ? std::to_string(*o.seed) : std::string(); }
+
+class Link final : public Ros1Link {
+ public:
+  Link(const sim::Scenario& sc, const Ros1Options& o) : n_(sc.swarm.count), timeout_s_(o.answer_timeout_s), poll_(o.poll) {
+    namespace fs = std::filesystem;
+    const std::string logs = o.out_dir + "/sil_logs";
+    fs::create_directories(logs);
+    const char* env_uri = std::getenv("ROS_MASTER_URI");
+    const std::string uri = env_uri && *env_uri ? env_uri : "http://127.0.0.1:11311";
+    const MasterUri m = parse_uri(uri);
+    if (!reachable(m)) {
+      if (!is_loopback(m.host))
+        throw std::runtime_error("no ROS master at " + uri + " (ROS_MASTER_URI), and it is not on loopback: start roscore there");
+      // Ours, on loopback: the nodes we start talk over 127.0.0.1 too.
+      if (!std::getenv("ROS_IP") && !std::getenv("ROS_HOSTNAME")) setenv("ROS_IP", "127.0.0.1", 1);
+      roscore_ = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(m.port)}, logs + "/roscore.log");
+      const auto end = steady::now() + std::chrono::seconds(30);
+      while (!reachable(m)) {
+        if (o.poll) o.poll();
+        if (!roscore_->running() || steady::now() > end)
+          throw std::runtime_error("roscore did not come up on " + uri + " (" + roscore_->log() + ")");
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+    setenv("ROS_MASTER_URI", uri.c_str(), 1);  // For the nodes.
+    ros::M_string remap{{"__master", uri}};
+    ros::init(remap, "uvswarm_sim", ros::init_options::NoSigintHandler | ros::init_options::NoRosout);
+    {
+      const auto end = steady::now() + std::chrono::seconds(30);
+      while (!ros::master::check()) {
+        if (steady::now() > end) throw std::runtime_error("the ROS master at " + uri + " does not answer");
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+    nh_ = std::make_unique<ros::NodeHandle>();
+    nh_->setCallbackQueue(&queue_);
+    ros::param::set("/use_sim_time", true);
+    clock_pub_ = nh_->advertise<Clock>("/clock", 10);
+    frames_.resize(static_cast<std::size_t>(n_));
+    answered_.assign(static_cast<std::size_t>(n_), -1);
+    for (int i = 0; i < n_; ++i) {
+      const std::string ns = "/uav" + std::to_string(i);
+      ros::param::set(ns + "/onboard/scenario", o.scenario_path);
+      ros::param::set(ns + "/onboard/agent", i);
+      ros::param::set(ns + "/onboard/seed", seed_text(o));
+      ros::param::set(ns + "/onboard/set", o.sets);
+      frame_pubs_.push_back(nh_->advertise<ros1::SilFrame>(ns + "/sensor_frame", 10));
+      command_subs_.push_back(nh_->subscribe<ros1::SilCommand>(
+          ns + "/command", 10, [this, i](const boost::shared_ptr<const ros1::SilCommand>& c) { on_command(i, *c); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+    }
+    for (int i = 0; o.start_nodes && i < n_; ++i)
+      nodes_.push_back(std::make_unique<Child>(
+          std::vector<std::string>{o.node_executable, "__ns:=/uav" + std::to_string(i), "__name:=onboard"},
+          logs + "/uav" + std::to_string(i) + ".log"));
+    // Frames published before a node's subscription is connected would be lost.
+    const auto end = steady::now() + std::chrono::duration<double>(o.connect_timeout_s);
+    for (;;) {
+      bool all = true;
+      for (int i = 0; i < n_; ++i)
+        all = all && frame_pubs_[static_cast<std::size_t>(i)].getNumSubscribers() > 0 &&
+              command_subs_[static_cast<std::size_t>(i)].getNumPublishers() > 0;
+      if (all) break;
+      check_nodes();
+      if (o.poll) o.poll();
+      if (steady::now() > end)
+        throw std::runtime_error("the onboard nodes did not connect within " + std::to_string(static_cast<int>(o.connect_timeout_s)) +
+                                 " s" + (o.start_nodes ? " (logs: " + logs + ")" : std::string(" (started elsewhere: sil.launch)")));
+      queue_.callAvailable(ros::WallDuration(0.02));
+    }
+  }
+
+  ~Link() override {
+    command_subs_.clear();
+    frame_pubs_.clear();
+    clock_pub_.shutdown();
+    nh_.reset();
+    if (ros::isInitialized()) ros::shutdown();
+    nodes_.clear();
+    roscore_.reset();
+  }
+
+  void exchange(long tick, const std::vector<agent::SensorFrame>& frames, std::vector<agent::Command>& commands,
+                std::vector<sim::AgentStatus>& status) override {
+    const auto t0 = steady::now();
+    tick_ = tick;
+    commands_ = &commands;
+    status_ = &status;
+    Clock clock;
+    clock.clock = ros1::stamp_of(frames.front().t_s);
+    clock_pub_.publish(clock);
+    for (int i = 0; i < n_; ++i) {
+      ros1::to_msg(frames[static_cast<std::size_t>(i)], tick, frames_[static_cast<std::size_t>(i)]);
+      frame_pubs_[static_cast<std::size_t>(i)].publish(frames_[static_cast<std::size_t>(i)]);
+    }
+    const auto t1 = steady::now();
+    auto last_progress = t1;
+    int done = 0;
+    for (;;) {
+      done = 0;
+      for (long a : answered_) done += a == tick;
+      if (done == n_) break;
+      const int before = done;
+      queue_.callAvailable(ros::WallDuration(0.1));
+      if (error_) throw std::runtime_error(*error_);
+      int after = 0;
+      for (long a : answered_) after += a == tick;
+      if (after > before) last_progress = steady::now();
+      else if (std::chrono::duration<double>(steady::now() - last_progress).count() > timeout_s_) {
+        for (int i = 0; i < n_; ++i)
+          if (answered_[static_cast<std::size_t>(i)] != tick)
+            throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node did not answer tick " + std::to_string(tick) +
+                                     (nodes_.empty() ? std::string() : " (log: " + nodes_[static_cast<std::size_t>(i)]->log() + ")"));
+      }
+      check_nodes();
+      if (poll_) poll_();
+      if (!ros::ok()) throw std::runtime_error("ROS shut down");
+    }
+    const auto t2 = steady::now();
+    send_s_ += std::chrono::duration<double>(t1 - t0).count();
+    wait_s_ += std::chrono::duration<double>(t2 - t1).count();
+    ++ticks_;
+  }
+
+  std::string timing() const override {
+    char buf[256];
+    const double per = ticks_ ? 1e6 / static_cast<double>(ticks_) : 0.0;
+    std::snprintf(buf, sizeof buf, "SIL: %ld ticks; per tick %.0f us sending %d frames, %.0f us waiting for the commands",
+                  ticks_, send_s_ * per, n_, wait_s_ * per);
+    return buf;
+  }
+
+ private:
+  void on_command(int i, const ros1::SilCommand& c) {
+    if (static_cast<long>(c.tick) != tick_) return;  // Not this tick's (a stale or repeated answer): ignored.
+    if (c.throttle.size() > static_cast<std::size_t>(flight::kMaxMotors)) {
+      error_ = "uav" + std::to_string(i) + "'s command has " + std::to_string(c.throttle.size()) + " motors";
+      return;
+    }
+    ros1::from_msg(c, (*commands_)[static_cast<std::size_t>(i)], (*status_)[static_cast<std::size_t>(i)]);
+    answered_[static_cast<std::size_t>(i)] = tick_;
+  }
+
+  void check_nodes() {
+    for (std::size_t i = 0; i < nodes_.size(); ++i)
+      if (!nodes_[i]->running())
+        throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node exited (log: " + nodes_[i]->log() + ")");
+    if (roscore_ && !roscore_->running()) throw std::runtime_error("roscore exited (log: " + roscore_->log() + ")");
+  }
+
+  int n_;
+  double timeout_s_;
+  std::function<void()> poll_;
+  std::unique_ptr<Child> roscore_;
+  std::vector<std::unique_ptr<Child>> nodes_;
+  ros::CallbackQueue queue_;  // Ours alone, spun only while waiting: no other thread touches the results.
+  std::unique_ptr<ros::NodeHandle> nh_;
+  ros::Publisher clock_pub_;
+  std::vector<ros::Publisher> frame_pubs_;
+  std::vector<ros::Subscriber> command_subs_;
+  std::vector<ros1::SilFrame> frames_;  // Reused: no allocation per tick once sized.
+  std::vector<long> answered_;          // Per UAV: the last tick answered.
+  long tick_ = -1;
+  std::vector<agent::Command>* commands_ = nullptr;
+  std::vector<sim::AgentStatus>* status_ = nullptr;
+  std::optional<std::string> error_;
+  long ticks_ = 0;
+  double send_s_ = 0.0, wait_s_ = 0.0;
+};
+
+}  // namespace
+
+std::string unsupported(const sim::Scenario& sc) {
+  if (sc.neighbors.model == sim::NeighborModel::kUvdar)
+    return "perception.neighbors.model=uvdar (UV images) is not carried over ROS yet; uvdar-points, ideal and noisy are";
+  if (sc.flight.collision_avoidance) return "flight.collision_avoidance (the supervisor's radio) is relayed in process only";
+  return {};
+}
+
+void write_launch(const sim::Scenario& sc, const Ros1Options& o, const std::string& path) {
+  std::ofstream f(path);
+  // No double hyphen inside an XML comment.
+  f << "<!-- The onboard nodes of scenario " << xml_escape(sc.name) << " (" << sc.swarm.count
+    << " UAVs) for uvswarm's software-in-the-loop, one per namespace /uavN.\n"
+       "     Start the simulator with the options sil ros1 and sil-external of uvswarm run (it then starts no node): docs/ros.md.\n"
+       "     Needs ROS_PACKAGE_PATH to hold the directory of uvswarm_onboard_node (its package.xml names it uvswarm),\n"
+       "     and ROS_MASTER_URI / ROS_IP set for the ROS network. -->\n"
+       "<launch>\n"
+       "  <param name=\"/use_sim_time\" value=\"true\"/>\n";
+  for (int i = 0; i < sc.swarm.count; ++i) {
+    f << "  <group ns=\"uav" << i << "\">\n"
+      << "    <node pkg=\"uvswarm\" type=\"uvswarm_onboard_node\" name=\"onboard\" output=\"log\" required=\"true\">\n"
+      << "      <param name=\"scenario\" value=\"" << xml_escape(o.scenario_path) << "\"/>\n"
+      << "      <param name=\"agent\" value=\"" << i << "\"/>\n"
+      << "      <param name=\"seed\" type=\"str\" value=\"" << xml_escape(seed_text(o)) << "\"/>\n"
+      << "      <rosparam param=\"set\">[";
+    for (std::size_t k = 0; k < o.sets.size(); ++k) {
+      // A YAML list of single-quoted strings ('' is a quote).
+      std::string q;
+      for (char c : o.sets[k]) q += c == '\'' ? std::string("''") : std::string(1, c);
+      f << (k ? ", " : "") << "'" << xml_escape(q) << "'";
+    }
+    f << "]</rosparam>\n"
+      << "    </node>\n"
+      << "  </group>\n";
+  }
+  f << "</launch>\n";
+  f.close();
+  if (!f) throw std::runtime_error(path + ": cannot write the file");
+}
+
+std::unique_ptr<Ros1Link> start(const sim::Scenario& sc, const Ros1Options& options) {
+  return std::make_unique<Link>(sc, options);
+}
+
+}  // namespace uvswarm::sil

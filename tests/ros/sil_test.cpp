@@ -1,0 +1,367 @@
+// Software-in-the-loop over ROS 1 (`uvswarm run --sil ros1`, docs/ros.md).
+// SilMessages: a SensorFrame and a Command with its status survive to_msg, ROS serialization and
+// from_msg bit for bit (every field set, none left at its default).
+// SilRun: a short open_4 through --sil ros1 (4 uvswarm_onboard_node processes, a roscore that
+// uvswarm starts itself on a free loopback port) gives the in-process run's trajectories.csv byte
+// for byte and its summary.json (wall time and real-time factor aside); uvswarm stops the roscore
+// it started. A second pair (UV marker points, laser scans, kinematic flight) against a roscore of
+// the test's own leaves that roscore running.
+#include <gtest/gtest.h>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sil_convert.hpp"
+
+namespace {
+
+using namespace uvswarm;
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+template <class M>
+M round_trip(const M& m) {
+  const std::uint32_t n = ros::serialization::serializationLength(m);
+  std::vector<std::uint8_t> buf(n);
+  ros::serialization::OStream out(buf.data(), n);
+  ros::serialization::serialize(out, m);
+  M back;
+  ros::serialization::IStream in(buf.data(), n);
+  ros::serialization::deserialize(in, back);
+  return back;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const geometry::Vec3& a, const geometry::Vec3& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0; }
+bool same_bits(const geometry::Mat3& a, const geometry::Mat3& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 9) == 0; }
+
+// Doubles no decimal text or float would keep: the last bits matter.
+double odd(int k) { return std::nextafter(0.1 * k + 1.0 / 3.0, 1e9); }
+geometry::Vec3 odd3(int k) { return {odd(k), -odd(k + 1), odd(k + 2) * 1e-7}; }
+geometry::Mat3 odd9(int k) {
+  geometry::Mat3 R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = odd(k + 3 * r + c);  // Not symmetric: a transposition shows.
+  return R;
+}
+
+TEST(SilMessages, SensorFrameRoundTripsBitExactly) {
+  agent::SensorFrame f;
+  f.t_s = odd(1);
+  f.own.p_W = odd3(2);
+  f.own.v_W = odd3(3);
+  f.own.yaw_rad = odd(4);
+  f.own.R_HB = odd9(5);
+  f.neighbors_updated = true;
+  f.neighbors = {{3, odd3(6), odd(7)}, {1, odd3(8), odd(9)}};
+  f.obstacles_updated = true;
+  f.circles = {{odd3(10), odd(11)}};
+  f.lines = {{odd3(12), odd3(13)}};
+  f.uv.resize(2);
+  f.uv[1].fresh = true;
+  f.uv[1].t_s = odd(14);
+  f.uv[1].points = {{odd(15), odd(16), 201, odd(17)}};
+  f.scan.fresh = true;
+  f.scan.t_s = odd(18);
+  f.scan.angle_min_rad = odd(19);
+  f.scan.angle_increment_rad = odd(20);
+  f.scan.range_min_m = odd(21);
+  f.scan.range_max_m = odd(22);
+  f.scan.roll_rad = odd(23);
+  f.scan.pitch_rad = odd(24);
+  f.scan.ranges_m = {1.25f, std::nextafter(3.0f, 4.0f), std::numeric_limits<float>::infinity()};
+  f.flight.t_s = odd(25);
+  f.flight.imu = {odd(26), odd3(27), odd3(28)};
+  f.flight.attitude = {odd(29), odd9(30)};
+  f.flight.gnss_fresh = true;
+  f.flight.gnss = {odd(31), odd3(32)};
+  f.flight.range_fresh = true;
+  f.flight.range = {odd(33), true, odd(34)};
+
+  ros1::SilFrame m;
+  ros1::to_msg(f, 123456789012L, m);
+  const ros1::SilFrame back_msg = round_trip(m);
+  EXPECT_EQ(back_msg.tick, 123456789012UL);
+  agent::SensorFrame g;
+  ros1::from_msg(back_msg, g);
+  EXPECT_TRUE(same_bits(g.t_s, f.t_s));
+  EXPECT_TRUE(same_bits(g.own.p_W, f.own.p_W));
+  EXPECT_TRUE(same_bits(g.own.v_W, f.own.v_W));
+  EXPECT_TRUE(same_bits(g.own.yaw_rad, f.own.yaw_rad));
+  EXPECT_TRUE(same_bits(g.own.R_HB, f.own.R_HB));
+  EXPECT_TRUE(g.neighbors_updated);
+  ASSERT_EQ(g.neighbors.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(g.neighbors[k].id, f.neighbors[k].id);
+    EXPECT_TRUE(same_bits(g.neighbors[k].p_H, f.neighbors[k].p_H));
+    EXPECT_TRUE(same_bits(g.neighbors[k].t_s, f.neighbors[k].t_s));
+  }
+  EXPECT_TRUE(g.obstacles_updated);
+  ASSERT_EQ(g.circles.size(), 1u);
+  EXPECT_TRUE(same_bits(g.circles[0].c_H, f.circles[0].c_H));
+  EXPECT_TRUE(same_bits(g.circles[0].radius_m, f.circles[0].radius_m));
+  ASSERT_EQ(g.lines.size(), 1u);
+  EXPECT_TRUE(same_bits(g.lines[0].n_H, f.lines[0].n_H));
+  EXPECT_TRUE(same_bits(g.lines[0].p_nearest_H, f.lines[0].p_nearest_H));
+  ASSERT_EQ(g.uv.size(), 2u);
+  EXPECT_FALSE(g.uv[0].fresh);
+  EXPECT_TRUE(g.uv[1].fresh);
+  EXPECT_TRUE(same_bits(g.uv[1].t_s, f.uv[1].t_s));
+  ASSERT_EQ(g.uv[1].points.size(), 1u);
+  EXPECT_TRUE(same_bits(g.uv[1].points[0].x_px, f.uv[1].points[0].x_px));
+  EXPECT_TRUE(same_bits(g.uv[1].points[0].y_px, f.uv[1].points[0].y_px));
+  EXPECT_EQ(g.uv[1].points[0].peak, 201);
+  EXPECT_TRUE(same_bits(g.uv[1].points[0].sum, f.uv[1].points[0].sum));
+  EXPECT_TRUE(g.scan.fresh);
+  for (auto [a, b] : {std::pair{g.scan.t_s, f.scan.t_s}, {g.scan.angle_min_rad, f.scan.angle_min_rad},
+                      {g.scan.angle_increment_rad, f.scan.angle_increment_rad}, {g.scan.range_min_m, f.scan.range_min_m},
+                      {g.scan.range_max_m, f.scan.range_max_m}, {g.scan.roll_rad, f.scan.roll_rad},
+                      {g.scan.pitch_rad, f.scan.pitch_rad}})
+    EXPECT_TRUE(same_bits(a, b));
+  EXPECT_EQ(g.scan.ranges_m, f.scan.ranges_m);
+  EXPECT_TRUE(same_bits(g.flight.t_s, f.flight.t_s));
+  EXPECT_TRUE(same_bits(g.flight.imu.t_s, f.flight.imu.t_s));
+  EXPECT_TRUE(same_bits(g.flight.imu.accel_B, f.flight.imu.accel_B));
+  EXPECT_TRUE(same_bits(g.flight.imu.gyro_B, f.flight.imu.gyro_B));
+  EXPECT_TRUE(same_bits(g.flight.attitude.t_s, f.flight.attitude.t_s));
+  EXPECT_TRUE(same_bits(g.flight.attitude.R_WB, f.flight.attitude.R_WB));
+  EXPECT_TRUE(g.flight.gnss_fresh);
+  EXPECT_TRUE(same_bits(g.flight.gnss.t_s, f.flight.gnss.t_s));
+  EXPECT_TRUE(same_bits(g.flight.gnss.p_W, f.flight.gnss.p_W));
+  EXPECT_TRUE(g.flight.range_fresh);
+  EXPECT_TRUE(g.flight.range.valid);
+  EXPECT_TRUE(same_bits(g.flight.range.t_s, f.flight.range.t_s));
+  EXPECT_TRUE(same_bits(g.flight.range.range_m, f.flight.range.range_m));
+}
+
+TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
+  agent::Command c;
+  c.v_ref_W = odd3(1);
+  c.p_ref_W = odd3(2);
+  c.yaw_ref_rad = odd(3);
+  c.throttle.resize(4);
+  c.throttle << odd(4), odd(5), odd(6), odd(7);
+  sim::AgentStatus st;
+  st.estimate.valid = true;
+  st.estimate.t_s = odd(8);
+  st.estimate.p_W = odd3(9);
+  st.estimate.v_W = odd3(10);
+  st.takeoff_done_s = odd(11);
+  st.mpc = {11, 12, 13, 14, 15, 16, 17};
+  st.avoidance_manoeuvres = 18;
+  st.lidar = {19, 20, 21, 22, 23, 24};
+  ros1::SilCommand m;
+  ros1::to_msg(c, st, 42, odd(25), m);
+  agent::Command d;
+  sim::AgentStatus su;
+  ros1::from_msg(round_trip(m), d, su);
+  EXPECT_TRUE(same_bits(d.v_ref_W, c.v_ref_W));
+  EXPECT_TRUE(same_bits(d.p_ref_W, c.p_ref_W));
+  EXPECT_TRUE(same_bits(d.yaw_ref_rad, c.yaw_ref_rad));
+  ASSERT_EQ(d.throttle.size(), 4);
+  EXPECT_EQ(std::memcmp(d.throttle.data(), c.throttle.data(), 4 * sizeof(double)), 0);
+  EXPECT_TRUE(su.estimate.valid);
+  EXPECT_TRUE(same_bits(su.estimate.t_s, st.estimate.t_s));
+  EXPECT_TRUE(same_bits(su.estimate.p_W, st.estimate.p_W));
+  EXPECT_TRUE(same_bits(su.estimate.v_W, st.estimate.v_W));
+  ASSERT_TRUE(su.takeoff_done_s);
+  EXPECT_TRUE(same_bits(*su.takeoff_done_s, *st.takeoff_done_s));
+  EXPECT_FALSE(su.landed_s);
+  EXPECT_EQ(su.mpc.solves, 11);
+  EXPECT_EQ(su.mpc.iterations, 12);
+  EXPECT_EQ(su.mpc.max_iterations, 13);
+  EXPECT_EQ(su.mpc.inexact, 14);
+  EXPECT_EQ(su.mpc.failures, 15);
+  EXPECT_EQ(su.mpc.skipped, 16);
+  EXPECT_EQ(su.mpc.softened, 17);
+  EXPECT_EQ(su.avoidance_manoeuvres, 18);
+  EXPECT_EQ(su.lidar.scans, 19);
+  EXPECT_EQ(su.lidar.lines, 24);
+}
+
+// --- The whole run, through processes. ---
+
+int free_loopback_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  int port = -1;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  close(fd);
+  return port;
+}
+
+bool listening(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  close(fd);
+  return ok;
+}
+
+// A process in its own group, stopped (SIGINT, then SIGKILL to the group) when this goes away, and
+// sent SIGTERM if the test dies.
+class Child {
+ public:
+  explicit Child(const std::vector<std::string>& argv, const std::string& log = "/dev/null") {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (std::FILE* f = std::freopen(log.c_str(), "w", stdout)) dup2(fileno(f), 2);
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execv(args[0], args.data());
+      _exit(127);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  ~Child() { stop(); }
+  /// Waits for the exit (at most `timeout`); its status, or -1 (then it is stopped).
+  int wait(std::chrono::seconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    stop();
+    return -1;
+  }
+  void stop() {
+    if (pid_ <= 0) return;
+    kill(-pid_, SIGINT);
+    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(30ms);
+    kill(-pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+std::string read_all(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+nlohmann::json summary_without_timing(const fs::path& dir) {
+  nlohmann::json j = nlohmann::json::parse(read_all(dir / "summary.json"));
+  j.erase("wall_time_s");
+  j.erase("realtime_factor");
+  return j;
+}
+
+const std::vector<std::string> kRun{UVSWARM_CLI, "run", UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml", "--seed", "1",
+                                    "--quiet", "--threads", "1", "--set", "duration=3"};
+// Ideal neighbors, known obstacles and the full flight stack (estimator, MPC, SO(3), autopilot: GNSS,
+// IMU, AHRS and range finder over ROS), take-off included.
+const std::vector<std::string> kFull{"--set", "perception.neighbors.model=ideal", "--set", "perception.obstacles.model=known",
+                                     "--set", "flight.model=full"};
+// UV marker points and laser scans over ROS, kinematic flight (own state as odometry).
+const std::vector<std::string> kPointsLidar{"--set", "perception.neighbors.model=uvdar-points", "--set",
+                                            "perception.obstacles.model=lidar", "--set", "flight.model=kinematic"};
+
+class SilRun : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tmp_ = fs::temp_directory_path() / ("uvswarm_sil_test_" + std::to_string(getpid()));
+    fs::create_directories(tmp_ / "ros_home");
+    port_ = free_loopback_port();
+    ASSERT_GT(port_, 0);
+    ASSERT_FALSE(listening(port_));
+    // Loopback only; roscore's and the nodes' logs in the temporary directory, not ~/.ros.
+    setenv("ROS_MASTER_URI", ("http://127.0.0.1:" + std::to_string(port_)).c_str(), 1);
+    setenv("ROS_IP", "127.0.0.1", 1);
+    unsetenv("ROS_HOSTNAME");
+    setenv("ROS_HOME", (tmp_ / "ros_home").c_str(), 1);
+  }
+  void TearDown() override { fs::remove_all(tmp_); }
+
+  int run(const std::string& out, bool sil, const std::vector<std::string>& levels) {
+    std::vector<std::string> argv = kRun;
+    argv.insert(argv.end(), levels.begin(), levels.end());
+    argv.insert(argv.end(), {"--out", (tmp_ / out).string()});
+    if (sil) argv.insert(argv.end(), {"--sil", "ros1"});
+    Child c(argv, (tmp_ / (out + ".log")).string());
+    return c.wait(120s);
+  }
+  std::string log(const std::string& out) { return read_all(tmp_ / (out + ".log")); }
+
+  // The two runs' outputs agree (wall time and real-time factor aside).
+  void expect_same(const std::string& a_dir, const std::string& b_dir) {
+    const std::string a = read_all(tmp_ / a_dir / "trajectories.csv"), b = read_all(tmp_ / b_dir / "trajectories.csv");
+    EXPECT_GT(a.size(), 4u * 30u * 40u);  // 4 UAVs x 31 rows at 10 Hz.
+    EXPECT_TRUE(a == b) << "trajectories.csv differ";
+    // Both CSVs print 4 decimals; the summary's doubles are complete (17 digits) and catch the rest.
+    EXPECT_TRUE(read_all(tmp_ / a_dir / "metrics.csv") == read_all(tmp_ / b_dir / "metrics.csv")) << "metrics.csv differ";
+    const nlohmann::json sa = summary_without_timing(tmp_ / a_dir), sb = summary_without_timing(tmp_ / b_dir);
+    EXPECT_EQ(sa, sb) << sa.dump(1) << "\n" << sb.dump(1);
+    // The UAVs moved: runs that did nothing would match trivially.
+    EXPECT_NE(a.substr(a.find('\n') + 1, 60), a.substr(a.rfind('\n', a.size() - 2) + 1, 60));
+  }
+
+  fs::path tmp_;
+  int port_ = -1;
+};
+
+TEST_F(SilRun, Open4GivesTheInProcessResultsAndStopsItsRoscore) {
+  ASSERT_EQ(run("in_process", false, kFull), 0) << log("in_process");
+  ASSERT_EQ(run("sil", true, kFull), 0) << log("sil");
+  expect_same("in_process", "sil");
+  const nlohmann::json j = summary_without_timing(tmp_ / "sil");
+  EXPECT_EQ(j["flight"], "full");
+  EXPECT_GT(j["flight_stack"]["mpc_solves"].get<long>(), 0);  // The nodes' status came across.
+  EXPECT_GT(j["flight_stack"]["estimator_rmse_m"].get<double>(), 0.0);  // And the estimates.
+  // The launch file for other machines: one node per UAV.
+  const std::string launch = read_all(tmp_ / "sil/sil.launch");
+  for (int i = 0; i < 4; ++i) EXPECT_NE(launch.find("<group ns=\"uav" + std::to_string(i) + "\">"), std::string::npos);
+  EXPECT_EQ(launch.find("uav4"), std::string::npos);
+  // uvswarm started the roscore (none was reachable) and stopped it.
+  EXPECT_FALSE(listening(port_));
+}
+
+TEST_F(SilRun, PointsAndLidarAgainstARunningRoscoreWhichStaysUp) {
+  Child roscore({UVSWARM_ROSCORE, "-p", std::to_string(port_)}, (tmp_ / "roscore.log").string());
+  for (int i = 0; i < 1500 && !listening(port_); ++i) std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(listening(port_)) << read_all(tmp_ / "roscore.log");
+  ASSERT_EQ(run("in_process", false, kPointsLidar), 0) << log("in_process");
+  ASSERT_EQ(run("sil", true, kPointsLidar), 0) << log("sil");
+  expect_same("in_process", "sil");
+  const nlohmann::json j = summary_without_timing(tmp_ / "sil");
+  EXPECT_GT(j["lidar"]["scans"].get<long>(), 0);  // The scans crossed, and the nodes' counts came back.
+  EXPECT_TRUE(listening(port_));
+  EXPECT_FALSE(fs::exists(tmp_ / "sil/sil_logs/roscore.log"));
+}
+
+}  // namespace
