@@ -34,6 +34,9 @@
 #ifdef UVSWARM_SIL_ROS1
 #include "sil_ros1.hpp"  // src/ros: linked only when UVSWARM_ROS is on.
 #endif
+#ifdef UVSWARM_ROSBAG
+#include "bag_recorder.hpp"  // Likewise.
+#endif
 
 namespace uvswarm::cli {
 namespace {
@@ -47,6 +50,19 @@ extern "C" void on_signal(int) { g_interrupted = true; }
 struct Interrupted {};
 
 int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+// Hands every output to each observer, in order.
+class TeeObserver : public sim::RunObserver {
+ public:
+  explicit TeeObserver(std::vector<sim::RunObserver*> to) : to_(std::move(to)) {}
+  void on_trajectory(const sim::SimState& s) override { for (auto* o : to_) o->on_trajectory(s); }
+  void on_sample(const sim::Simulator& sim) override { for (auto* o : to_) o->on_sample(sim); }
+  void on_metrics(const sim::MetricsRow& r) override { for (auto* o : to_) o->on_metrics(r); }
+  void on_progress(double f) override { for (auto* o : to_) o->on_progress(f); }
+
+ private:
+  std::vector<sim::RunObserver*> to_;
+};
 
 // Progress of a single run, drawn on the terminal.
 class ProgressObserver : public sim::RunObserver {
@@ -116,11 +132,19 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
 }
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
-            const std::vector<std::string>& sets, bool quiet, int threads, const std::string& sil, bool sil_external) {
+            const std::vector<std::string>& sets, bool quiet, int threads, const std::string& sil, bool sil_external,
+            const std::string& rosbag) {
   const sim::Scenario s = sim::load_scenario(scenario, sets, seed);
   if (!quiet)
     for (const std::string& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", scenario.c_str(), w.c_str());
   if (sil_external && sil.empty()) throw world::InputError("--sil-external: only with --sil ros1");
+#ifndef UVSWARM_ROSBAG
+  if (!rosbag.empty())
+    throw world::InputError("--rosbag: this uvswarm was built without ROS 1: run scripts/install-deps.sh (Debian's "
+                            "ROS 1 packages), then rebuild (cmake -DUVSWARM_ROS=ON)");
+#endif
+  if (!rosbag.empty() && !sil.empty())
+    throw world::InputError("--rosbag: not yet with --sil (the agents' estimates are in the nodes' processes)");
 #ifndef UVSWARM_SIL_ROS1
   if (!sil.empty())
     throw world::InputError("--sil ros1: this uvswarm was built without ROS 1: run scripts/install-deps.sh (Debian's "
@@ -129,8 +153,17 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
   if (out.empty()) out = "results/" + s.name;
   StagedDir dir(out);
   sim::CsvRecorder recorder(dir.path(), s);
+  std::vector<sim::RunObserver*> outputs{&recorder};
+#ifdef UVSWARM_ROSBAG
+  std::unique_ptr<ros1::BagRecorder> bag;
+  if (!rosbag.empty()) {
+    bag = std::make_unique<ros1::BagRecorder>(rosbag, s);
+    outputs.push_back(bag.get());
+  }
+#endif
+  TeeObserver tee(outputs);
   ProgressBar bar(s.name, quiet);
-  ProgressObserver progress(&recorder, bar, s.duration_s);
+  ProgressObserver progress(&tee, bar, s.duration_s);
   nlohmann::ordered_json summary;
   if (sil.empty()) {
     summary = simulate(s, threads, &progress);
@@ -161,10 +194,14 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
   }
   bar.finish();
   recorder.close();
+#ifdef UVSWARM_ROSBAG
+  if (bag) bag->close();
+#endif
   write_text(dir.path() + "/summary.json", summary.dump(2) + "\n");
   write_text(dir.path() + "/world.json", sim::world_json(s).dump(1) + "\n");
   dir.commit();
   if (!quiet) print_summary(summary, out);
+  if (!quiet && !rosbag.empty()) std::printf("rosbag:  %s   (rosbag info / rosbag play; docs/ros.md)\n", rosbag.c_str());
   return kExitOk;
 }
 
@@ -636,6 +673,7 @@ int main(int argc, char** argv) {
   int threads = default_threads(), jobs = default_threads();
   std::string sil;  // run --sil: "ros1", or empty (in process).
   bool sil_external = false;
+  std::string rosbag;  // run --rosbag FILE.bag
 
   auto* run = app.add_subcommand("run", "Run one scenario; write DIR/summary.json, metrics.csv, trajectories.csv.");
   run->add_option("scenario", scenario, "Scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
@@ -651,6 +689,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ros1"}));
   run->add_flag("--sil-external", sil_external, "With --sil: start no onboard node, wait for nodes started elsewhere "
                                                 "(roslaunch DIR/sil.launch, e.g. on other machines)");
+  run->add_option("--rosbag", rosbag, "Also record the run as a ROS 1 bag: /tf and each UAV's true and estimated "
+                                      "odometry (docs/ros.md)");
 
   auto* sweep = app.add_subcommand("sweep", "Run the cartesian product of --grid values and --seeds, in parallel; "
                                             "write DIR/sweep.csv (one row per run).");
@@ -747,7 +787,7 @@ int main(int argc, char** argv) {
         if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + seed_text + ": give one seed");
         seed = seeds.front();
       }
-      return cmd_run(scenario, out, seed, sets, quiet, threads, sil, sil_external);
+      return cmd_run(scenario, out, seed, sets, quiet, threads, sil, sil_external, rosbag);
     }
     if (*campaign) {
       const auto seeds = parse_seeds(campaign_seed);

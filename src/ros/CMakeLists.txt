@@ -72,3 +72,14 @@ target_include_directories(uvswarm_sil_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_sil_ros1)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_SIL_ROS1)
 add_dependencies(uvswarm uvswarm_onboard_node)
+
+# `uvswarm run --rosbag FILE.bag`: the run as a bag, written with rosbag_storage (no roscore);
+# linked into the CLI like uvswarm_sil_ros1.
+add_library(uvswarm_rosbag_deps INTERFACE)  # rosbag_storage and what its headers reach (detect.cmake)
+target_include_directories(uvswarm_rosbag_deps SYSTEM INTERFACE ${UVSWARM_ROSBAG_INCLUDE_DIRS})
+target_link_libraries(uvswarm_rosbag_deps INTERFACE uvswarm_ros_deps ${UVSWARM_ROSBAG_LIBRARIES})
+add_library(uvswarm_rosbag STATIC bag_recorder.cpp)
+target_link_libraries(uvswarm_rosbag PUBLIC uvswarm_sim PRIVATE uvswarm_rosbag_deps)
+target_include_directories(uvswarm_rosbag PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uvswarm PRIVATE uvswarm_rosbag)
+target_compile_definitions(uvswarm PRIVATE UVSWARM_ROSBAG)

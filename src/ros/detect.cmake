@@ -19,12 +19,30 @@ find_path(UVSWARM_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEF
 find_path(UVSWARM_STD_MSGS_MSG_DIR Header.msg PATHS /usr/share/std_msgs/msg NO_DEFAULT_PATH)
 find_path(UVSWARM_GEOMETRY_MSGS_MSG_DIR Pose.msg PATHS /usr/share/geometry_msgs/msg NO_DEFAULT_PATH)
 find_program(UVSWARM_ROSCORE roscore)
+find_program(UVSWARM_ROSBAG rosbag)  # `rosbag info` in the bag test
+# rosbag's storage library (uvswarm run --rosbag), found directly: its CMake config pulls in Debian's
+# pluginlib, which is ROS 2's and needs ament (not installed).
+find_library(UVSWARM_ROSBAG_STORAGE_LIBRARY rosbag_storage)
+find_path(UVSWARM_ROSBAG_INCLUDE_DIR rosbag/bag.h)
+# rosbag/bag.h includes <pluginlib/class_loader.hpp>, and its template code reaches class_loader,
+# ament_index_cpp, rcpputils, rcutils and tinyxml2 (ROS 2 layout: /usr/include/<pkg>/<pkg>/).
+set(UVSWARM_ROSBAG_INCLUDE_DIRS ${UVSWARM_ROSBAG_INCLUDE_DIR})
+set(UVSWARM_ROSBAG_LIBRARIES ${UVSWARM_ROSBAG_STORAGE_LIBRARY})
+foreach(pkg pluginlib class_loader rcutils rcpputils ament_index_cpp)
+  find_path(UVSWARM_${pkg}_INCLUDE_DIR ${pkg} PATHS /usr/include/${pkg} NO_DEFAULT_PATH)
+  list(APPEND UVSWARM_ROSBAG_INCLUDE_DIRS ${UVSWARM_${pkg}_INCLUDE_DIR})
+endforeach()
+foreach(lib class_loader ament_index_cpp rcpputils rcutils tinyxml2 roslib console_bridge)
+  find_library(UVSWARM_${lib}_LIBRARY ${lib})
+  list(APPEND UVSWARM_ROSBAG_LIBRARIES ${UVSWARM_${lib}_LIBRARY})
+endforeach()
 
 set(UVSWARM_ROS_FOUND OFF)
 set(UVSWARM_ROS_MISSING "")
 foreach(v roscpp_FOUND std_msgs_FOUND sensor_msgs_FOUND geometry_msgs_FOUND UVSWARM_ROS_PYTHON
           UVSWARM_GENCPP_SCRIPT UVSWARM_GENCPP_TEMPLATES UVSWARM_STD_MSGS_MSG_DIR
-          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE)
+          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG
+          UVSWARM_ROSBAG_STORAGE_LIBRARY UVSWARM_ROSBAG_INCLUDE_DIR)
   if(NOT ${v})
     list(APPEND UVSWARM_ROS_MISSING ${v})
   endif()

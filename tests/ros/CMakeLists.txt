@@ -28,3 +28,14 @@ target_compile_definitions(test_ros_sil PRIVATE
   UVSWARM_CLI="$<TARGET_FILE:uvswarm>")
 add_dependencies(test_ros_sil uvswarm uvswarm_onboard_node)
 gtest_discover_tests(test_ros_sil WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# `uvswarm run --rosbag`: rosbag info's topics and counts, and the bag read back (no roscore needed).
+add_executable(test_ros_bag bag_test.cpp)
+target_link_libraries(test_ros_bag PRIVATE uvswarm_rosbag_deps yaml-cpp GTest::gtest GTest::gtest_main)
+target_include_directories(test_ros_bag PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+target_compile_definitions(test_ros_bag PRIVATE
+  UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UVSWARM_ROSBAG="${UVSWARM_ROSBAG}"
+  UVSWARM_CLI="$<TARGET_FILE:uvswarm>")
+add_dependencies(test_ros_bag uvswarm)
+gtest_discover_tests(test_ros_bag WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -1,0 +1,34 @@
+// `uvswarm run --rosbag FILE.bag` (docs/ros.md): a run recorded as a ROS 1 bag, written directly with
+// rosbag's storage library (no roscore), for `rosbag play` into RViz. No ROS header here: the CLI
+// includes this, and links uvswarm_rosbag only when UVSWARM_ROS is on.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "uvswarm/sim/simulator.hpp"
+
+namespace uvswarm::ros1 {
+
+/// At every trajectory sample (output.trajectory_rate), stamped with the simulated time:
+///   /tf                         tf2_msgs/TFMessage: world -> uavN/fcu, the truth, every UAV
+///   /uavN/odometry/true         nav_msgs/Odometry: the truth (pose in world, twist in uavN/fcu)
+///   /uavN/odometry/estimated    nav_msgs/Odometry: the agent's own state (the estimator's at full
+///                               flight; the ideal odometry at the kinematic level), same frames
+class BagRecorder : public sim::RunObserver {
+ public:
+  /// Creates `path`; throws std::runtime_error when it cannot.
+  BagRecorder(const std::string& path, const sim::Scenario& scenario);
+  /// Without close(): the file is removed (a failed run leaves no bag).
+  ~BagRecorder() override;
+  void on_trajectory(const sim::SimState& s) override;
+  void on_sample(const sim::Simulator& sim) override;
+  /// Finishes the bag; throws std::runtime_error on failure.
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace uvswarm::ros1

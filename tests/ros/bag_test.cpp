@@ -1,0 +1,141 @@
+// `uvswarm run --rosbag FILE.bag` (docs/ros.md): a 3 s open_4 at the full flight level recorded as a
+// bag. `rosbag info --yaml` (Debian's rosbag, Python) lists /tf and each UAV's true and estimated
+// odometry with their types and counts; read back with rosbag's C++ API, the true odometry is
+// trajectories.csv's truth and the estimate is the onboard estimator's (near the truth, not equal).
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sys/wait.h>
+#include <tf2_msgs/TFMessage.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "ros_messages.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using Odometry = nav_msgs::Odometry_<uvswarm::ros1::Allocator<void>>;
+using TFMessage = tf2_msgs::TFMessage_<uvswarm::ros1::Allocator<void>>;
+
+std::string output_of(const std::string& cmd, int& status) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  std::array<char, 4096> buf{};
+  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) out.append(buf.data(), n);
+  status = pclose(p);
+  return out;
+}
+
+class RosbagRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = fs::temp_directory_path() / ("uvswarm_bag_test_" + std::to_string(getpid()));
+    fs::create_directories(tmp_);
+    const std::string cmd = std::string(UVSWARM_CLI) + " run " UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml --seed 1 --quiet" +
+                            " --set duration=3 --set perception.neighbors.model=ideal --set perception.obstacles.model=known" +
+                            " --set flight.model=full --out " + (tmp_ / "run").string() + " --rosbag " + (tmp_ / "run.bag").string() +
+                            " 2>&1";
+    status_ = 0;
+    log_ = output_of(cmd, status_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(tmp_); }
+  void SetUp() override { ASSERT_EQ(status_, 0) << log_; }
+
+  static fs::path tmp_;
+  static int status_;
+  static std::string log_;
+};
+fs::path RosbagRun::tmp_;
+int RosbagRun::status_ = 0;
+std::string RosbagRun::log_;
+
+TEST_F(RosbagRun, RosbagInfoListsTfAndEveryUavsOdometry) {
+  int status = 0;
+  // ROS_HOME: rosbag's Python may want a log directory; keep it out of ~/.ros.
+  const std::string info = output_of("ROS_HOME=" + tmp_.string() + " " UVSWARM_ROSBAG " info --yaml " + (tmp_ / "run.bag").string(), status);
+  ASSERT_EQ(status, 0) << info;
+  const YAML::Node y = YAML::Load(info);
+  std::map<std::string, std::pair<std::string, long>> topics;
+  for (const auto& t : y["topics"]) topics[t["topic"].as<std::string>()] = {t["type"].as<std::string>(), t["messages"].as<long>()};
+  // 3 s at output.trajectory_rate 10 Hz: samples at 0.0 ... 3.0 s. The estimate is sampled after the
+  // agents decided, so the last instant (the run ends before deciding on it) has none.
+  EXPECT_EQ(topics.size(), 9u);
+  EXPECT_EQ(topics["/tf"], std::make_pair(std::string("tf2_msgs/TFMessage"), 31L));
+  for (int i = 0; i < 4; ++i) {
+    const std::string ns = "/uav" + std::to_string(i);
+    EXPECT_EQ(topics[ns + "/odometry/true"], std::make_pair(std::string("nav_msgs/Odometry"), 31L)) << ns;
+    EXPECT_EQ(topics[ns + "/odometry/estimated"], std::make_pair(std::string("nav_msgs/Odometry"), 30L)) << ns;
+  }
+  EXPECT_DOUBLE_EQ(y["duration"].as<double>(), 3.0);
+}
+
+TEST_F(RosbagRun, TrueOdometryIsTheTrajectoryAndTheEstimateIsNearIt) {
+  // trajectories.csv: t_s,agent,x_m,y_m,z_m,... (4 decimals).
+  std::map<std::pair<long, int>, std::array<double, 3>> truth;
+  std::ifstream csv(tmp_ / "run/trajectories.csv");
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    double t, x, y, z;
+    int agent;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &agent, &x, &y, &z), 5);
+    truth[{std::lround(t * 10), agent}] = {x, y, z};
+  }
+  rosbag::Bag bag(tmp_ / "run.bag", rosbag::bagmode::Read);
+  int matched = 0, estimates = 0, tfs = 0;
+  double max_error_m = 0.0;
+  std::map<long, std::array<double, 3>> true_uav1;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    if (m.getTopic() == "/tf") {
+      const auto tf = m.instantiate<TFMessage>();
+      ASSERT_TRUE(tf);
+      ASSERT_EQ(tf->transforms.size(), 4u);
+      EXPECT_EQ(tf->transforms[2].header.frame_id, "world");
+      EXPECT_EQ(tf->transforms[2].child_frame_id, "uav2/fcu");
+      ++tfs;
+      continue;
+    }
+    if (m.getTopic() != "/uav1/odometry/true" && m.getTopic() != "/uav1/odometry/estimated") continue;
+    const auto o = m.instantiate<Odometry>();
+    ASSERT_TRUE(o);
+    EXPECT_EQ(o->header.frame_id, "world");
+    EXPECT_EQ(o->child_frame_id, "uav1/fcu");
+    const long k = std::lround(o->header.stamp.toSec() * 10);
+    const auto& q = o->pose.pose.orientation;
+    EXPECT_NEAR(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w, 1.0, 1e-9);
+    const std::array<double, 3> p{o->pose.pose.position.x, o->pose.pose.position.y, o->pose.pose.position.z};
+    if (m.getTopic() == "/uav1/odometry/true") {
+      const auto& r = truth.at({k, 1});
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(p[static_cast<std::size_t>(c)], r[static_cast<std::size_t>(c)], 0.6e-4);
+      true_uav1[k] = p;
+      ++matched;
+    } else {
+      ++estimates;
+      if (k < 10) continue;  // The estimator starts from its first GNSS fix.
+      const auto& r = truth.at({k, 1});
+      double e2 = 0.0;
+      for (int c = 0; c < 3; ++c) e2 += (p[static_cast<std::size_t>(c)] - r[static_cast<std::size_t>(c)]) * (p[static_cast<std::size_t>(c)] - r[static_cast<std::size_t>(c)]);
+      max_error_m = std::max(max_error_m, std::sqrt(e2));
+    }
+  }
+  EXPECT_EQ(tfs, 31);
+  EXPECT_EQ(matched, 31);
+  EXPECT_EQ(estimates, 30);
+  EXPECT_GT(max_error_m, 1e-3);  // An estimate, not the truth copied...
+  EXPECT_LT(max_error_m, 2.0);   // ...of the same UAV (the UAVs start >= 3 m apart).
+  // It took off: the truth climbed.
+  EXPECT_GT(true_uav1.rbegin()->second[2], true_uav1.begin()->second[2] + 0.5);
+}
+
+}  // namespace
