@@ -35,7 +35,9 @@ geometry::Mat3 get_mat3(const A& a) {
   return R;
 }
 
-inline ros::Time stamp_of(double t_s) { return ros::Time(t_s < 0.0 ? 0.0 : t_s); }
+/// A header stamp for a time (for tools only: the exact time is the float64 beside it). ros::Time
+/// throws outside [0, 2^32) s: such a time (or a NaN) is stamped 0.
+inline ros::Time stamp_of(double t_s) { return std::isfinite(t_s) && t_s >= 0.0 && t_s < 4.0e9 ? ros::Time(t_s) : ros::Time(0); }
 
 /// The simulator's side: agent i's frame of `tick` into `m` (its containers keep their capacity).
 inline void to_msg(const agent::SensorFrame& f, long tick, SilFrame& m) {

@@ -25,7 +25,8 @@ target_include_directories(test_ros_sil PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
 target_compile_definitions(test_ros_sil PRIVATE
   UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
-  UVSWARM_CLI="$<TARGET_FILE:uvswarm>")
+  UVSWARM_CLI="$<TARGET_FILE:uvswarm>"
+  UVSWARM_ONBOARD_NODE="$<TARGET_FILE:uvswarm_onboard_node>")
 add_dependencies(test_ros_sil uvswarm uvswarm_onboard_node)
 gtest_discover_tests(test_ros_sil WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

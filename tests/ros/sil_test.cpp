@@ -6,7 +6,11 @@
 // for byte and its summary.json (wall time and real-time factor aside); uvswarm stops the roscore
 // it started. A second pair (UV marker points, laser scans, kinematic flight) against a roscore of
 // the test's own leaves that roscore running.
+// OnboardNode: the node alone, fed by hand: each good frame answered once with its tick; frames whose
+// tick or time go back, or whose time is not finite, dropped and counted, and the node goes on; a
+// bad parameter: exit 2 with one line.
 #include <gtest/gtest.h>
+#include <ros/ros.h>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -17,6 +21,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <mutex>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -255,6 +264,7 @@ class Child {
     stop();
     return -1;
   }
+  bool running() { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
   void stop() {
     if (pid_ <= 0) return;
     kill(-pid_, SIGINT);
@@ -362,6 +372,116 @@ TEST_F(SilRun, PointsAndLidarAgainstARunningRoscoreWhichStaysUp) {
   EXPECT_GT(j["lidar"]["scans"].get<long>(), 0);  // The scans crossed, and the nodes' counts came back.
   EXPECT_TRUE(listening(port_));
   EXPECT_FALSE(fs::exists(tmp_ / "sil/sil_logs/roscore.log"));
+}
+
+// --- The node alone, against a roscore of the test's own. ---
+
+class OnboardNode : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    tmp_ = fs::temp_directory_path() / ("uvswarm_onboard_node_test_" + std::to_string(getpid()));
+    fs::create_directories(tmp_);
+    port_ = free_loopback_port();
+    uri_ = "http://127.0.0.1:" + std::to_string(port_);
+    setenv("ROS_MASTER_URI", uri_.c_str(), 1);
+    setenv("ROS_IP", "127.0.0.1", 1);
+    unsetenv("ROS_HOSTNAME");
+    setenv("ROS_HOME", tmp_.c_str(), 1);
+    roscore_ = new Child({UVSWARM_ROSCORE, "-p", std::to_string(port_)}, (tmp_ / "roscore.log").string());
+    ros::init(std::map<std::string, std::string>{{"__master", uri_}, {"__ip", "127.0.0.1"}}, "uvswarm_onboard_node_test",
+              ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
+    for (int i = 0; i < 1500 && !ros::master::check(); ++i) std::this_thread::sleep_for(20ms);
+    master_up_ = ros::master::check();
+  }
+  static void TearDownTestSuite() {
+    if (ros::isInitialized()) ros::shutdown();
+    delete roscore_;
+    roscore_ = nullptr;
+    fs::remove_all(tmp_);
+  }
+
+  void SetUp() override { ASSERT_TRUE(master_up_) << "roscore did not come up on " << uri_; }
+
+  static fs::path tmp_;
+  static int port_;
+  static std::string uri_;
+  static Child* roscore_;
+  static bool master_up_;
+};
+fs::path OnboardNode::tmp_;
+int OnboardNode::port_ = -1;
+std::string OnboardNode::uri_;
+Child* OnboardNode::roscore_ = nullptr;
+bool OnboardNode::master_up_ = false;
+
+TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  std::mutex mutex;
+  std::vector<ros1::SilCommand> commands;
+  long dropped = -1;
+  ros::Publisher pub = nh.advertise<ros1::SilFrame>("/uav2/sensor_frame", 10);
+  ros::Subscriber sub = nh.subscribe<ros1::SilCommand>("/uav2/command", 10, [&](const boost::shared_ptr<const ros1::SilCommand>& c) {
+    std::lock_guard<std::mutex> lock(mutex);
+    commands.push_back(*c);
+  });
+  ros::Subscriber dsub = nh.subscribe<ros1::UInt64>("/uav2/onboard/dropped_frames", 5, [&](const boost::shared_ptr<const ros1::UInt64>& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    dropped = static_cast<long>(m->data);
+  });
+  ros::param::set("/uav2/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
+  ros::param::set("/uav2/onboard/agent", 2);
+  ros::param::set("/uav2/onboard/seed", std::string("1"));
+  ros::param::set("/uav2/onboard/set", std::vector<std::string>{"perception.neighbors.model=ideal", "perception.obstacles.model=known",
+                                                                 "flight.model=kinematic"});
+  Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav2", "__name:=onboard"}, (tmp_ / "node.log").string());
+  const auto wait = [&](const std::function<bool()>& done) {
+    for (int i = 0; i < 1500 && !done(); ++i) std::this_thread::sleep_for(10ms);
+    return done();
+  };
+  ASSERT_TRUE(wait([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; })) << read_all(tmp_ / "node.log");
+  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped == 0; }));
+  const auto count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return commands.size();
+  };
+  const auto frame = [](long tick, double t_s) {
+    agent::SensorFrame f;
+    f.t_s = t_s;
+    f.own.p_W = {1.0, 2.0, 5.0};
+    f.own.yaw_rad = 0.3;
+    f.obstacles_updated = f.neighbors_updated = true;
+    ros1::SilFrame m;
+    ros1::to_msg(f, tick, m);
+    return m;
+  };
+  pub.publish(frame(10, 0.10));
+  ASSERT_TRUE(wait([&] { return count() == 1; }));
+  pub.publish(frame(9, 0.11));                                        // A tick that goes back.
+  pub.publish(frame(11, 0.05));                                       // A time that goes back.
+  pub.publish(frame(12, std::numeric_limits<double>::quiet_NaN()));  // A time that is not a number.
+  pub.publish(frame(13, 0.13));                                       // Good again.
+  ASSERT_TRUE(wait([&] { return count() == 2; }));
+  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped == 3; })) << dropped;
+  std::this_thread::sleep_for(200ms);  // Nothing else comes.
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(commands.size(), 2u);
+  EXPECT_EQ(commands[0].tick, 10u);
+  EXPECT_EQ(commands[1].tick, 13u);
+  EXPECT_NEAR(commands[1].header.stamp.toSec(), 0.13, 1e-9);
+  EXPECT_EQ(commands[0].throttle.size(), 0u);  // Kinematic: no motors.
+  for (const auto& c : commands) EXPECT_TRUE(std::isfinite(c.v_ref_W.x) && std::isfinite(c.yaw_ref_rad));
+  EXPECT_TRUE(node.running());
+}
+
+TEST_F(OnboardNode, ABadParameterIsOneLineAndExit2) {
+  ros::param::set("/uav7/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
+  ros::param::set("/uav7/onboard/agent", 7);  // open_4 has 4 UAVs.
+  Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav7", "__name:=onboard"}, (tmp_ / "bad.log").string());
+  EXPECT_EQ(node.wait(std::chrono::seconds(30)), 2);
+  const std::string log = read_all(tmp_ / "bad.log");
+  EXPECT_NE(log.find("uvswarm_onboard_node: ~agent: 7: the scenario has 4 UAVs"), std::string::npos) << log;
 }
 
 }  // namespace
