@@ -158,11 +158,12 @@ class Link final : public Ros1Link {
     const char* env_uri = std::getenv("ROS_MASTER_URI");
     const std::string uri = env_uri && *env_uri ? env_uri : "http://127.0.0.1:11311";
     const MasterUri m = parse_uri(uri);
+    // A master on loopback: this process and the nodes it starts talk over 127.0.0.1 too (roscpp
+    // would otherwise advertise the host name).
+    if (is_loopback(m.host) && !std::getenv("ROS_IP") && !std::getenv("ROS_HOSTNAME")) setenv("ROS_IP", "127.0.0.1", 1);
     if (!reachable(m)) {
       if (!is_loopback(m.host))
         throw std::runtime_error("no ROS master at " + uri + " (ROS_MASTER_URI), and it is not on loopback: start roscore there");
-      // Ours, on loopback: the nodes we start talk over 127.0.0.1 too.
-      if (!std::getenv("ROS_IP") && !std::getenv("ROS_HOSTNAME")) setenv("ROS_IP", "127.0.0.1", 1);
       roscore_ = std::make_unique<Child>(std::vector<std::string>{"roscore", "-p", std::to_string(m.port)}, logs + "/roscore.log");
       const auto end = steady::now() + std::chrono::seconds(30);
       while (!reachable(m)) {
