@@ -43,7 +43,13 @@ endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME tools.report_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/report_test.py
            $<TARGET_FILE:uvswarm>)
-  set_tests_properties(tools.report_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  # 43 s in Release; the sanitizers slow every run about sevenfold.
+  if(UVSWARM_SANITIZE)
+    set(_report_timeout_s 1200)
+  else()
+    set(_report_timeout_s 300)
+  endif()
+  set_tests_properties(tools.report_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${_report_timeout_s}
                        WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   # tools/min_distance_by_phase.py (docs/flight.md: wall_6's minima in flight and at touch-down).
   add_test(NAME tools.min_distance_by_phase
