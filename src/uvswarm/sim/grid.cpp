@@ -32,6 +32,7 @@ void UniformGrid::build(const std::vector<Vec3>& points, double cell_m) {
     dims_[a] = static_cast<int>(std::floor((hi[a] - lo[a]) * inv_cell_)) + 1;
     total *= static_cast<std::size_t>(dims_[a]);
   }
+  start_.reserve(static_cast<std::size_t>(max_cells) + 1);  // The cap bounds total: no allocation once warm.
   start_.assign(total + 1, 0);
   cell_of_.resize(n);
   order_.resize(n);
