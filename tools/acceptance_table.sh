@@ -17,7 +17,7 @@ summarize() {  # label1 label2 sweep.csv
   /usr/bin/python3 - "$@" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[3])))
-coll = sum(int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) for r in rows)
+coll = sum(int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) + int(r["collisions.uav_ground"]) for r in rows)
 md = min(float(r["min_uav_distance_m"]) for r in rows)
 mo = min(float(r["min_obstacle_distance_m"]) if r["min_obstacle_distance_m"] else float("inf") for r in rows)
 goal = sum(float(r["goal_reached_fraction"]) for r in rows) / len(rows)

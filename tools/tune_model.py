@@ -34,7 +34,7 @@ def evaluate(uvswarm, root, sets, seeds, workdir):
             cmd += ["--set", s]
         subprocess.run(cmd, check=True)
         rows = list(csv.DictReader(open(os.path.join(out, "sweep.csv"))))
-        bad = [r for r in rows if int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) > 0
+        bad = [r for r in rows if int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) + int(r["collisions.uav_ground"]) > 0
                or float(r["goal_reached_fraction"]) < 1.0 or float(r["min_uav_distance_m"] or 0) < 1.5]
         failed += len(bad)
         details.append(f"{scenario}{'~' if noisy else ''}:{len(bad)}")

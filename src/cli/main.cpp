@@ -118,8 +118,8 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
               static_cast<unsigned long long>(j["seed"].get<std::uint64_t>()), j["agents"].get<int>(),
               j["perception"]["neighbors"].get<std::string>().c_str(),
               j["perception"]["obstacles"].get<std::string>().c_str(), j["flight"].get<std::string>().c_str());
-  std::printf("  collisions: %d UAV-UAV, %d UAV-obstacle\n", j["collisions"]["uav_uav"].get<int>(),
-              j["collisions"]["uav_obstacle"].get<int>());
+  std::printf("  collisions: %d UAV-UAV, %d UAV-obstacle, %d UAV-ground\n", j["collisions"]["uav_uav"].get<int>(),
+              j["collisions"]["uav_obstacle"].get<int>(), j["collisions"]["uav_ground"].get<int>());
   std::printf("  min UAV distance %s, mean %s, min obstacle distance %s\n", num("min_uav_distance_m", " m").c_str(),
               num("mean_uav_distance_m", " m").c_str(), num("min_obstacle_distance_m", " m").c_str());
   std::printf("  goals reached %.0f %%, time to goal %s, order %s, deviation energy %s\n",
@@ -336,7 +336,8 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
       double min_d = 1e300, sum_d = 0, goals = 0;
       for (std::size_t s = 0; s < seeds.size(); ++s) {
         const auto& r = results[k + s];
-        coll += r["collisions"]["uav_uav"].get<int>() + r["collisions"]["uav_obstacle"].get<int>();
+        coll += r["collisions"]["uav_uav"].get<int>() + r["collisions"]["uav_obstacle"].get<int>() +
+                r["collisions"]["uav_ground"].get<int>();
         const double d = r["min_uav_distance_m"].is_null() ? 0.0 : r["min_uav_distance_m"].get<double>();
         min_d = std::min(min_d, d);
         sum_d += d;
@@ -474,12 +475,13 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
   dir.commit();
 
   if (!quiet) {
-    int contacts_uav = 0, contacts_obs = 0, draws_with_contact = 0, all_goals = 0, above_15 = 0, above_10 = 0;
+    int contacts_uav = 0, contacts_obs = 0, contacts_ground = 0, draws_with_contact = 0, all_goals = 0, above_15 = 0, above_10 = 0;
     std::vector<double> mins;
     for (const auto& r : results) {
-      const int cu = r["collisions"]["uav_uav"].get<int>(), co = r["collisions"]["uav_obstacle"].get<int>();
-      contacts_uav += cu, contacts_obs += co;
-      draws_with_contact += (cu + co) > 0;
+      const int cu = r["collisions"]["uav_uav"].get<int>(), co = r["collisions"]["uav_obstacle"].get<int>(),
+                cg = r["collisions"]["uav_ground"].get<int>();
+      contacts_uav += cu, contacts_obs += co, contacts_ground += cg;
+      draws_with_contact += (cu + co + cg) > 0;
       all_goals += r["goal_reached_fraction"].get<double>() >= 1.0;
       const double d = r["min_uav_distance_m"].is_null() ? std::numeric_limits<double>::infinity()
                                                          : r["min_uav_distance_m"].get<double>();
@@ -492,8 +494,8 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
     std::printf("%s: %zu draws (%d redrawn", family.name.c_str(), results.size(), redraws);
     for (const auto& [why, c] : redraw_reasons) std::printf("; %d: %s", c, why.c_str());
     std::printf(") -> %s/campaign.csv\n", out.c_str());
-    std::printf("  contacts: %d UAV-UAV, %d UAV-obstacle (%d draws with a contact)\n", contacts_uav, contacts_obs,
-                draws_with_contact);
+    std::printf("  contacts: %d UAV-UAV, %d UAV-obstacle, %d UAV-ground (%d draws with a contact)\n", contacts_uav,
+                contacts_obs, contacts_ground, draws_with_contact);
     std::printf("  min UAV distance: lowest %.2f m, 5th percentile %.2f m, median %.2f m; >= 1.5 m in %.0f %%, "
                 ">= 1.0 m in %.0f %% of the draws\n",
                 mins.front(), pct(0.05), pct(0.5), 100.0 * above_15 / n, 100.0 * above_10 / n);

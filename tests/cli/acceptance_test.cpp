@@ -60,6 +60,7 @@ TEST_P(PaperScenario, NoCollisionEveryGoalSafeSpacing) {
     EXPECT_EQ(r.at("perception.neighbors"), c.noisy ? "noisy" : "ideal") << where;
     EXPECT_EQ(r.at("collisions.uav_uav"), "0") << where;
     EXPECT_EQ(r.at("collisions.uav_obstacle"), "0") << where;
+    EXPECT_EQ(r.at("collisions.uav_ground"), "0") << where;
     EXPECT_EQ(std::stod(r.at("goal_reached_fraction")), 1.0) << where;
     EXPECT_FALSE(r.at("time_to_goal_s").empty()) << where;
     EXPECT_GE(std::stod(r.at("min_uav_distance_m")), 1.5) << where;

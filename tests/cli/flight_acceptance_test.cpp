@@ -56,6 +56,7 @@ TEST_P(FullFlightAcceptance, NoUavContactTakeOffAndLanding) {
     // Since the approach-speed cap (flight.approach_decel): no obstacle contact either, and every goal
     // (these seeds; docs/flight.md has all 50 runs and the goals that are still missed elsewhere).
     EXPECT_EQ(r.at("collisions.uav_obstacle"), "0") << where;
+    EXPECT_EQ(r.at("collisions.uav_ground"), "0") << where;
     EXPECT_EQ(std::stod(r.at("goal_reached_fraction")), 1.0) << where;
     EXPECT_GE(std::stod(r.at("min_uav_distance_m")), 1.5) << where;
     EXPECT_EQ(r.at("flight_stack.took_off"), r.at("agents")) << where;

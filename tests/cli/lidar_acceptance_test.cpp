@@ -75,6 +75,7 @@ TEST_P(LidarScenario, NoCollisionEveryGoal) {
     EXPECT_EQ(r.at("perception.neighbors"), "noisy") << where;
     EXPECT_EQ(r.at("collisions.uav_uav"), "0") << where;
     EXPECT_EQ(r.at("collisions.uav_obstacle"), "0") << where;
+    EXPECT_EQ(r.at("collisions.uav_ground"), "0") << where;
     EXPECT_EQ(std::stod(r.at("goal_reached_fraction")), 1.0) << where;
     EXPECT_FALSE(r.at("time_to_goal_s").empty()) << where;
     EXPECT_GT(std::stol(r.at("lidar.scans")), 0) << where;
@@ -100,6 +101,7 @@ TEST(LidarAcceptance, GarbageScansAreSurvivedAndCounted) {
   EXPECT_GT(injected, 100);
   EXPECT_EQ(s["lidar"]["scan_warnings"].get<long>(), injected);
   EXPECT_EQ(s["collisions"]["uav_obstacle"].get<int>(), 0);
+  EXPECT_EQ(s["collisions"]["uav_ground"].get<int>(), 0);
   EXPECT_EQ(s["goal_reached_fraction"].get<double>(), 1.0);
 }
 

@@ -44,6 +44,7 @@ void expect_safe(const nlohmann::json& s, const std::string& what) {
   ASSERT_TRUE(s.is_object()) << what;
   EXPECT_EQ(s["collisions"]["uav_uav"].get<int>(), 0) << what;
   EXPECT_EQ(s["collisions"]["uav_obstacle"].get<int>(), 0) << what;
+  EXPECT_EQ(s["collisions"]["uav_ground"].get<int>(), 0) << what;
   EXPECT_EQ(s["goal_reached_fraction"].get<double>(), 1.0) << what;
   EXPECT_GE(s["min_uav_distance_m"].get<double>(), 1.5) << what;
 }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -79,9 +80,9 @@ TEST(Scenario, PaperScenariosDefaultToTheCompleteSystem) {
   }
 }
 
-TEST(Scenario, MinAltitudeAndSensorMountsDefaultOffAndReachTheAgent) {
+TEST(Scenario, TheFloorIsOnAndTheSensorMountsLevelByDefaultAndReachTheAgent) {
   const Scenario full = load_scenario(kForest9, {});
-  EXPECT_EQ(full.swarm.agent.shaping.min_altitude_m, 0.0);
+  EXPECT_EQ(full.swarm.agent.shaping.min_altitude_m, 1.0);
   EXPECT_FALSE(full.neighbors.uvdar.body_fixed);  // Level mounts (docs/uvdar.md, docs/lidar.md).
   EXPECT_FALSE(full.obstacles.lidar.body_fixed);
   EXPECT_FALSE(full.swarm.agent.neighbors.uvdar_body_fixed);

@@ -794,7 +794,8 @@ def fig_campaign(camp, path):
     stats = {}
     for col, (family, key, unit, rows) in enumerate(camp):
         d = [float(r["min_uav_distance_m"]) if r["min_uav_distance_m"] else float("nan") for r in rows]
-        contact = [int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) > 0 for r in rows]
+        contact = [int(r["collisions.uav_uav"]) + int(r["collisions.uav_obstacle"]) + int(r["collisions.uav_ground"]) > 0
+                   for r in rows]
         goals = [float(r["goal_reached_fraction"]) >= 1.0 for r in rows]
         for row, (k, u) in enumerate([(key, unit), ("count", "UAVs")]):
             ax = axes[row][col]
@@ -1193,12 +1194,12 @@ def main():
             c_ = s_["collisions"]
             if quick:
                 continue  # the runs were cut short: nothing to say
-            if c_["uav_uav"] or c_["uav_obstacle"] or s_["goal_reached_fraction"] < 1.0:
+            if c_["uav_uav"] or c_["uav_obstacle"] or c_["uav_ground"] or s_["goal_reached_fraction"] < 1.0:
                 run_notes.append(
-                    "**%s** (figure %s): %d UAV-UAV and %d UAV-obstacle contacts, %.0f %% of the goals reached in %.0f s. "
+                    "**%s** (figure %s): %d UAV-UAV, %d UAV-obstacle and %d UAV-ground contacts, %.0f %% of the goals reached in %.0f s. "
                     "The README and docs/flight.md (\"Integration\") list these as known limits of the `full` flight "
                     "level (obstacle contacts in a few runs, wall_6 missing goals within its 60 s)."
-                    % (key, fig_, c_["uav_uav"], c_["uav_obstacle"], 100 * s_["goal_reached_fraction"],
+                    % (key, fig_, c_["uav_uav"], c_["uav_obstacle"], c_["uav_ground"], 100 * s_["goal_reached_fraction"],
                        s_["sim_time_s"]))
 
         gaps = [

@@ -143,7 +143,9 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
   j["wall_time_s"] = info.wall_time_s;
   j["realtime_factor"] = info.wall_time_s > 0 ? json(r.sim_time_s / info.wall_time_s) : json(nullptr);
   j["threads"] = info.threads;
-  j["collisions"] = {{"uav_uav", r.collisions_uav_uav}, {"uav_obstacle", r.collisions_uav_obstacle}};
+  j["collisions"] = {{"uav_uav", r.collisions_uav_uav},
+                     {"uav_obstacle", r.collisions_uav_obstacle},
+                     {"uav_ground", r.collisions_uav_ground}};
   j["min_uav_distance_m"] = number_or_null(r.min_uav_distance_m);
   j["mean_uav_distance_m"] = r.mean_uav_distance_m;
   j["min_obstacle_distance_m"] = number_or_null(r.min_obstacle_distance_m);

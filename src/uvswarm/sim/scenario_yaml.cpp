@@ -29,6 +29,9 @@ constexpr double kInf = MapReader::kInf;
 // Obstacles inflated by 0.2 m onboard: no trunk contact in 400 runs (docs/swarm_model.md).
 constexpr double kDefaultObstacleMargin_m = 0.2;
 constexpr double kFullFlightGoalMargin_m = 1.0;  // swarm.goal_margin at the full flight level (docs/scenarios.md).
+// swarm.min_altitude: a laser tilted 12 deg (the 90th percentile in flight) meets the ground 4.8 m
+// ahead from 1 m up, beyond the obstacle radius plus the stopping distance at v_m (docs/scenarios.md).
+constexpr double kDefaultFloor_m = 1.0;
 constexpr bool kExclusive = true;
 
 void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& forest,
@@ -168,7 +171,7 @@ void read_swarm(MapReader& r, Scenario& s) {
   if (!r.has("goal_margin")) ag.mission.goal_margin_m = -1.0;
   ag.shaping.altitude_band_m = r.number("altitude_band", -1.0, 0.0, kInf);  // -1: the level's default (resolved later)
   if (!r.has("altitude_band")) ag.shaping.altitude_band_m = -1.0;
-  ag.shaping.min_altitude_m = r.number("min_altitude", 0.0, 0.0, kInf);
+  ag.shaping.min_altitude_m = r.number("min_altitude", kDefaultFloor_m, 0.0, kInf);
   sw.body_radius_m = r.number("body_radius", sw.body_radius_m, 0.0, kInf, kExclusive);
   bool printed = false;
   ag.model = read_model(r.map("model"), 1.0 / s.dt_s, printed);

@@ -14,6 +14,7 @@ namespace {
 constexpr double kCloseRange_m = 3.0;  // Pairs nearer than this are checked every tick.
 constexpr int kMinParallelAgents = 32;  // Below this, a tick runs on the caller's thread.
 constexpr double kAirborne_m = 0.1;     // Full flight: above this height (truth) a UAV flies; at rest it sits at 0.
+constexpr double kOnGround_m = 0.02;    // At or below this height (truth) a UAV touches the ground.
 constexpr double kMinProgress_m = 1.0;  // Less progress toward the goals than this leaves the path ratio undefined.
 
 long period_ticks(double rate_hz, double dt_s) {
@@ -92,6 +93,8 @@ Simulator::Simulator(const Scenario& sc, int threads, AgentLink* link)
   for (auto& s : scratch_) s.reserve(64);
   goals_reached_.assign(n, 0);
   in_obstacle_contact_.assign(n, 0);
+  on_ground_.assign(n, 1);  // Until first seen above kAirborne_m: a start in the air is no touch.
+  ground_touches_.assign(n, 0);
   nonfinite_.assign(n, 0);
   smoothness_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -247,6 +250,13 @@ void Simulator::check_contacts() {
     const bool in_contact = d_obs < sc_.swarm.body_radius_m;
     if (in_contact && !in_obstacle_contact_[i]) ++summary_.collisions_uav_obstacle;
     in_obstacle_contact_[i] = in_contact;
+    // The ground: a touch from flight (a landing is one; the summary takes it off).
+    if (!on_ground_[i] && p[i].z() <= kOnGround_m) {
+      on_ground_[i] = 1;
+      ++ground_touches_[i];
+    } else if (on_ground_[i] && p[i].z() > kAirborne_m) {
+      on_ground_[i] = 0;
+    }
   }
   std::sort(uav_contacts_next_.begin(), uav_contacts_next_.end());
   for (std::uint64_t key : uav_contacts_next_)
@@ -429,6 +439,12 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.uv_frames = c.frames;
     summary_.uv_frames_lost = c.lost;
     summary_.uv_frames_with_sun = c.with_sun;
+  }
+  // Ground contacts: every touch from flight but the landing of a UAV that landed.
+  summary_.collisions_uav_ground = 0;
+  for (std::size_t i = 0; i < ground_touches_.size(); ++i) {
+    const bool landed = flight_ && (link_ ? remote_status_[i] : status_of(agents_[i])).landed_s.has_value();
+    summary_.collisions_uav_ground += std::max(0, ground_touches_[i] - (landed ? 1 : 0));
   }
   if (flight_) {
     FlightSummary& fs = summary_.flight;

@@ -66,6 +66,7 @@ struct FlightSummary {
 struct RunSummary {
   int collisions_uav_uav = 0;        ///< Times a pair came closer than 2 body radii (a contact counts once).
   int collisions_uav_obstacle = 0;   ///< Times a UAV came closer than its body radius to an obstacle.
+  int collisions_uav_ground = 0;     ///< Times a UAV in flight came down to the ground other than to land.
   double min_uav_distance_m = 0.0;   ///< Minimum pairwise distance over the run, m.
   double mean_uav_distance_m = 0.0;  ///< Time average of the mean pairwise distance, m.
   double min_obstacle_distance_m = 0.0;  ///< Minimum UAV-obstacle distance over the run, m (inf: none).
@@ -200,6 +201,8 @@ class Simulator {
   // Run bookkeeping.
   std::vector<int> goals_reached_;              // Per agent: goals of the sequence reached (truth).
   std::vector<char> in_obstacle_contact_;
+  std::vector<char> on_ground_;                 // Per agent (truth): at rest on the ground,
+  std::vector<int> ground_touches_;             // and how often it came down to it from flight.
   std::vector<std::uint64_t> uav_contacts_, uav_contacts_next_;  // Sorted pair keys in contact.
   std::vector<int> nonfinite_;             // Per agent: non-finite commands replaced.
   // Per agent, from the truth: the summary's smoothness (RunSummary::mean_horizontal_accel_mps2, path_ratio).

@@ -1,0 +1,71 @@
+// RunSummary::collisions_uav_ground (from the truth: a UAV in flight came down to the ground, its
+// landing aside) and the floor that prevents it (swarm.min_altitude, 1 m by default).
+#include "uvswarm/sim/simulator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "scenario_file.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+// Keeps agent 0's lowest height once it has flown (truth).
+struct LowestWatch : RunObserver {
+  double lowest_m = 1e9;
+  void on_trajectory(const SimState& s) override { lowest_m = std::min(lowest_m, s.p_W[0].z()); }
+};
+
+// One UAV whose goal lies on the ground 20 m away: the model flies it straight at it.
+Scenario goal_on_the_ground(const std::vector<std::string>& sets) {
+  return load_scenario(write_scenario("ground_goal", R"(
+name: ground_goal
+duration: 30
+swarm:
+  start: {positions: [[0, 0, 5]]}
+  goal: [20, 0, 0]
+)"),
+                       sets);
+}
+
+TEST(GroundContact, TheDefaultFloorHoldsAUavSentAtTheGroundAMetreUp) {
+  const Scenario s = goal_on_the_ground({});
+  ASSERT_DOUBLE_EQ(s.swarm.agent.shaping.min_altitude_m, 1.0);
+  Simulator sim(s, 1);
+  LowestWatch watch;
+  const RunSummary r = sim.run(&watch);
+  EXPECT_EQ(r.collisions_uav_ground, 0);
+  EXPECT_GT(watch.lowest_m, 0.9);
+  EXPECT_LT(watch.lowest_m, 1.2) << "it went down to the floor";
+}
+
+TEST(GroundContact, WithoutTheFloorTheDescentToTheGroundCountsOnce) {
+  Simulator sim(goal_on_the_ground({"swarm.min_altitude=0"}), 1);
+  LowestWatch watch;
+  const RunSummary r = sim.run(&watch);
+  EXPECT_LE(watch.lowest_m, 0.0);
+  EXPECT_EQ(r.collisions_uav_ground, 1) << "resting on the ground is one contact, not one per tick";
+}
+
+TEST(GroundContact, TakeOffAndLandingAreNoContact) {
+  // Full flight: from the ground up, a 15 m hop, down again.
+  const Scenario s = load_scenario(write_scenario("hop", R"(
+name: hop
+duration: 60
+swarm:
+  start: {positions: [[0, 0, 5]]}
+  goal: [15, 0, 5]
+flight: {model: full}
+)"),
+                                   {});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();
+  ASSERT_EQ(r.flight.landed, 1);
+  EXPECT_EQ(r.collisions_uav_ground, 0);
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
