@@ -16,4 +16,4 @@ draw:                 # a number is fixed, [min, max] is drawn uniformly
   trunk_radius: [0.1, 0.45]      # m
   trunk_spacing: 3.0             # m between trunk centres
   width: 30                      # m: the forest extends this much across the route
-  clearing: 4                    # m kept free of trunks around the start region and the goal
+  clearing: 4                    # m kept free of trunks around the start region (each goal keeps its radius free)

@@ -115,6 +115,24 @@ TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
   EXPECT_NE(other.world.cylinders.front().center_W, s.world.cylinders.front().center_W);
 }
 
+TEST(Scenario, ClearGoalsKeepsEachGoalsWholeRadiusFreeOfTrunks) {
+  // forest_9's goal moved into its forest: with clear_goals no trunk stands in the goal's disc (sized
+  // to hold the swarm), without it only the keep-out margin is free.
+  const std::vector<std::string> inside = {"swarm.goal=[2, 0, 5]", "world.forest.density=0.07"};
+  auto with = inside;
+  with.push_back("world.forest.clear_goals=true");
+  const Scenario cleared = load_scenario(kForest9, with), plain = load_scenario(kForest9, inside);
+  const Vec2 g = cleared.swarm.goals_W.front().head<2>();
+  const double radius = cleared.swarm.goal_radius_m;
+  ASSERT_GT(radius, 4.0);
+  ASSERT_FALSE(cleared.world.cylinders.empty());
+  for (const auto& c : cleared.world.cylinders) EXPECT_GE((c.center_W - g).norm(), radius + c.radius_m);
+  const auto in_disc = std::count_if(plain.world.cylinders.begin(), plain.world.cylinders.end(), [&](const auto& c) {
+    return (c.center_W - g).norm() < radius + c.radius_m;
+  });
+  EXPECT_GT(in_disc, 0) << "the check means nothing if trunks stand outside the disc anyway";
+}
+
 TEST(Scenario, ForestSeedFixesTheForestAcrossRunSeeds) {
   const Scenario a = load_scenario(kForest9, {"world.forest.seed=5"}, 1);
   const Scenario b = load_scenario(kForest9, {"world.forest.seed=5"}, 2);

@@ -270,6 +270,7 @@ Draw draw_scenario(Family& family, std::uint64_t campaign_seed, int index, int a
       forest["radius_max"] = fmt(std::max(ra, rb));
       forest["height"] = fmt(kObstacleHeight_m);
       forest["keep_out"] = fmt(kv("clearing"));
+      forest["clear_goals"] = "true";  // Like the walls and pillars: nothing stands in a goal's radius.
       world["forest"] = forest;
       for (auto& [k, v] : kind_values)
         if (k == "trunk_radius") v = std::max(ra, rb);  // The column is the larger radius.

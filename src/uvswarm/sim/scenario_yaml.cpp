@@ -35,7 +35,7 @@ constexpr double kDefaultFloor_m = 1.0;
 constexpr bool kExclusive = true;
 
 void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& forest,
-                std::optional<std::uint64_t>& forest_seed, double& keep_out_margin) {
+                std::optional<std::uint64_t>& forest_seed, double& keep_out_margin, bool& clear_goals) {
   for (MapReader& c : r.map_list("cylinders")) {
     geometry::Cylinder cyl;
     if (!c.has("center")) c.fail("", "a cylinder needs 'center: [x, y]'");
@@ -67,6 +67,7 @@ void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& for
     spec.min_spacing_m = f->number("min_spacing", spec.min_spacing_m, 2.0 * spec.radius_max_m, kInf, kExclusive);
     spec.height_m = f->number("height", spec.height_m, 0.0, kInf, kExclusive);
     keep_out_margin = f->number("keep_out", 2.0, 0.0, kInf);
+    clear_goals = f->boolean("clear_goals", false);
     if (auto seed = f->optional_number("seed", 0.0, 9.0e15)) {
       if (*seed != std::floor(*seed)) f->fail("seed", "'world.forest.seed' must be a whole number");
       forest_seed = static_cast<std::uint64_t>(*seed);
@@ -461,7 +462,8 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
   std::optional<world::ForestSpec> forest;
   std::optional<std::uint64_t> forest_seed;
   double keep_out_margin = 2.0;
-  if (auto w = r.map("world")) read_world(*w, s, forest, forest_seed, keep_out_margin);
+  bool clear_goals = false;
+  if (auto w = r.map("world")) read_world(*w, s, forest, forest_seed, keep_out_margin, clear_goals);
   auto sw = r.map("swarm");
   if (!sw) r.fail("", "the scenario needs a 'swarm' section");
   read_swarm(*sw, s);
@@ -493,7 +495,9 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
     const double start_r = std::max(st.region_radii_m.x(), st.region_radii_m.y());
     forest->keep_out.push_back({st.region_center_W.head<2>(), start_r + keep_out_margin});
     for (const Vec3& p : st.positions_W) forest->keep_out.push_back({p.head<2>(), keep_out_margin});
-    for (const Vec3& g : s.swarm.goals_W) forest->keep_out.push_back({g.head<2>(), keep_out_margin});
+    // clear_goals: the goal's disc is sized to hold the swarm at its spacing; trunks would take that room.
+    const double goal_keep_out = clear_goals ? std::max(keep_out_margin, s.swarm.goal_radius_m) : keep_out_margin;
+    for (const Vec3& g : s.swarm.goals_W) forest->keep_out.push_back({g.head<2>(), goal_keep_out});
     const world::Forest f = world::generate_forest(*forest, forest_seed.value_or(s.seed));
     s.forest_requested = f.requested;
     s.world.cylinders.insert(s.world.cylinders.end(), f.trunks.begin(), f.trunks.end());
