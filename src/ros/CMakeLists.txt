@@ -46,6 +46,12 @@ target_link_libraries(uvswarm_ros_deps INTERFACE ${roscpp_LIBRARIES})
 target_compile_definitions(uvswarm_ros_deps INTERFACE ROS_PACKAGE_NAME="uvswarm" ROSCONSOLE_BACKEND_LOG4CXX)
 add_dependencies(uvswarm_ros_deps uvswarm_ros_msgs_gen)
 
+# The processes the ROS side starts (roscore, the nodes): `uvswarm run --sil ros1` and the node
+# tests. Plain POSIX, no ROS.
+add_library(uvswarm_ros_child STATIC child_process.cpp)
+target_link_libraries(uvswarm_ros_child PUBLIC uvswarm_geometry)
+target_include_directories(uvswarm_ros_child PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # --- Nodes: each its own executable, thin (conversion and timing); the work is in the libraries. ---
 add_executable(uvswarm_uvdar_node uvdar_node.cpp)
 target_link_libraries(uvswarm_uvdar_node PRIVATE uvswarm_uvdar uvswarm_ros_deps)
@@ -67,7 +73,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/bin/package.xml
 # The simulator's side, linked into the `uvswarm` command (src/CMakeLists.txt defines it; it
 # includes only the ROS-free sil_ros1.hpp and calls it when UVSWARM_SIL_ROS1 is defined).
 add_library(uvswarm_sil_ros1 STATIC sil_ros1.cpp)
-target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps)
+target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps uvswarm_ros_child)
 target_include_directories(uvswarm_sil_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_sil_ros1)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_SIL_ROS1)

@@ -10,11 +10,7 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <netinet/in.h>
-#include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,6 +21,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "child_process.hpp"
 #include "ros_messages.hpp"
 #include "sil_convert.hpp"
 
@@ -35,66 +32,7 @@ namespace {
 using Clock = rosgraph_msgs::Clock_<ros1::Allocator<void>>;
 using steady = std::chrono::steady_clock;
 
-// A process this command started, in its own process group; stopped (SIGINT, then SIGKILL) with
-// this object, and sent SIGTERM by the kernel if uvswarm dies first.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, const std::string& log_path) : name_(argv.front()), log_(log_path) {
-    pid_ = fork();
-    if (pid_ < 0) throw std::runtime_error("fork: cannot start " + name_);
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (fd >= 0) {
-        dup2(fd, 1);
-        dup2(fd, 2);
-        close(fd);
-      }
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      std::perror(args[0]);
-      _exit(127);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() { stop(); }
-
-  /// False once it exited.
-  bool running() {
-    if (pid_ <= 0) return false;
-    if (waitpid(pid_, nullptr, WNOHANG) == 0) return true;
-    pid_ = -1;
-    return false;
-  }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(-pid_, SIGINT);
-    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(30));
-    kill(-pid_, SIGKILL);  // The whole group: roscore's rosmaster and rosout too.
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-  /// Its log's path and last lines, for an error message (the run's directory is removed on failure).
-  std::string log() const {
-    std::ifstream f(log_);
-    std::vector<std::string> lines;
-    for (std::string l; std::getline(f, l);) {
-      lines.push_back(l);
-      if (lines.size() > 5) lines.erase(lines.begin());
-    }
-    std::string out = log_;
-    for (const auto& l : lines) out += "\n  | " + l;
-    return out;
-  }
-
- private:
-  std::string name_, log_;
-  pid_t pid_ = -1;
-};
+using Child = ros1::ChildProcess;  // roscore and the nodes this command started.
 
 struct MasterUri {
   std::string host;
@@ -169,7 +107,7 @@ class Link final : public Ros1Link {
       while (!reachable(m)) {
         if (o.poll) o.poll();
         if (!roscore_->running() || steady::now() > end)
-          throw std::runtime_error("roscore did not come up on " + uri + " (" + roscore_->log() + ")");
+          throw std::runtime_error("roscore did not come up on " + uri + " (" + roscore_->log_tail() + ")");
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
     }
@@ -261,7 +199,7 @@ class Link final : public Ros1Link {
         for (int i = 0; i < n_; ++i)
           if (answered_[static_cast<std::size_t>(i)] != tick)
             throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node did not answer tick " + std::to_string(tick) +
-                                     (nodes_.empty() ? std::string() : " (log: " + nodes_[static_cast<std::size_t>(i)]->log() + ")"));
+                                     (nodes_.empty() ? std::string() : " (log: " + nodes_[static_cast<std::size_t>(i)]->log_tail() + ")"));
       }
       check_nodes();
       if (poll_) poll_();
@@ -295,8 +233,8 @@ class Link final : public Ros1Link {
   void check_nodes() {
     for (std::size_t i = 0; i < nodes_.size(); ++i)
       if (!nodes_[i]->running())
-        throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node exited (log: " + nodes_[i]->log() + ")");
-    if (roscore_ && !roscore_->running()) throw std::runtime_error("roscore exited (log: " + roscore_->log() + ")");
+        throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node exited (log: " + nodes_[i]->log_tail() + ")");
+    if (roscore_ && !roscore_->running()) throw std::runtime_error("roscore exited (log: " + roscore_->log_tail() + ")");
   }
 
   int n_;

@@ -3,10 +3,15 @@ add_executable(test_ros msg_md5_test.cpp)
 target_link_libraries(test_ros PRIVATE uvswarm_ros_deps GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_ros WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The process helper (src/ros/child_process.hpp): no roscore, only /bin/sh.
+add_executable(test_ros_child child_process_test.cpp)
+target_link_libraries(test_ros_child PRIVATE uvswarm_ros_child GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_ros_child WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # The nodes as processes: each test suite starts roscore (-p a free port, ROS_IP 127.0.0.1) and the
 # node, and stops both. Reads the real images with OpenCV; renders a blinking neighbor with uvdar_sim.
 add_executable(test_ros_nodes uvdar_node_test.cpp)
-target_link_libraries(test_ros_nodes PRIVATE uvswarm_ros_deps uvswarm_uvdar_sim opencv_core opencv_imgcodecs GTest::gtest GTest::gtest_main)
+target_link_libraries(test_ros_nodes PRIVATE uvswarm_ros_deps uvswarm_ros_child uvswarm_uvdar_sim opencv_core opencv_imgcodecs GTest::gtest GTest::gtest_main)
 target_include_directories(test_ros_nodes PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
 target_include_directories(test_ros_nodes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(test_ros_nodes PRIVATE
@@ -20,7 +25,7 @@ gtest_discover_tests(test_ros_nodes WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISC
 # Software-in-the-loop: the messages' round trip, and `uvswarm run --sil ros1` against the in-process
 # run (uvswarm starts 4 uvswarm_onboard_node processes, and a roscore on a free loopback port).
 add_executable(test_ros_sil sil_test.cpp)
-target_link_libraries(test_ros_sil PRIVATE uvswarm_sim uvswarm_ros_deps nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(test_ros_sil PRIVATE uvswarm_sim uvswarm_ros_deps uvswarm_ros_child nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_include_directories(test_ros_sil PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
 target_compile_definitions(test_ros_sil PRIVATE
   UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

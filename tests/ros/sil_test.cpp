@@ -14,10 +14,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
-#include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -36,6 +33,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_process.hpp"
 #include "sil_convert.hpp"
 
 namespace {
@@ -230,53 +228,7 @@ bool listening(int port) {
   return ok;
 }
 
-// A process in its own group, stopped (SIGINT, then SIGKILL to the group) when this goes away, and
-// sent SIGTERM if the test dies.
-class Child {
- public:
-  explicit Child(const std::vector<std::string>& argv, const std::string& log = "/dev/null") {
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (std::FILE* f = std::freopen(log.c_str(), "w", stdout)) dup2(fileno(f), 2);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv(args[0], args.data());
-      _exit(127);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() { stop(); }
-  /// Waits for the exit (at most `timeout`); its status, or -1 (then it is stopped).
-  int wait(std::chrono::seconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < end) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    stop();
-    return -1;
-  }
-  bool running() { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(-pid_, SIGINT);
-    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(30ms);
-    kill(-pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+using Child = ros1::ChildProcess;
 
 std::string read_all(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

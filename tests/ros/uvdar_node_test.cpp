@@ -8,10 +8,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
-#include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,6 +28,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "child_process.hpp"
 #include "ros_messages.hpp"
 #include "uvswarm/uvdar/blink.hpp"
 #include "uvswarm/uvdar/camera_model.hpp"
@@ -47,43 +45,7 @@ using uvswarm::ros1::PoseArray;
 
 const std::string kRealDir = UVSWARM_SOURCE_DIR "/../shared/data/uvdar-real";
 
-// A child process in its own process group, stopped (SIGINT, then SIGKILL) when this goes away.
-class Child {
- public:
-  explicit Child(const std::vector<std::string>& argv) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      setpgid(0, 0);
-      prctl(PR_SET_PDEATHSIG, SIGTERM);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv(args[0], args.data());
-      std::perror(args[0]);
-      _exit(127);
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() { stop(); }
-
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    return waitpid(pid_, &status, WNOHANG) == 0;
-  }
-  void stop() {
-    if (pid_ <= 0) return;
-    kill(-pid_, SIGINT);
-    for (int i = 0; i < 100 && waitpid(pid_, nullptr, WNOHANG) == 0; ++i) std::this_thread::sleep_for(50ms);
-    kill(-pid_, SIGKILL);  // the group: roscore's rosmaster and rosout too
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+using Child = uvswarm::ros1::ChildProcess;
 
 int free_loopback_port() {
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
@@ -161,7 +123,7 @@ class UvdarNodeTest : public ::testing::Test {
     setenv("ROS_IP", "127.0.0.1", 1);
     setenv("ROS_HOME", ros_home_.c_str(), 1);  // roscore's logs, not ~/.ros
     unsetenv("ROS_HOSTNAME");
-    roscore_ = new Child({UVSWARM_ROSCORE, "-p", std::to_string(port)});
+    roscore_ = new Child({UVSWARM_ROSCORE, "-p", std::to_string(port)}, (ros_home_ / "roscore.log").string());
     const std::map<std::string, std::string> remap{{"__master", uri_}, {"__ip", "127.0.0.1"}};
     ros::init(remap, "uvswarm_uvdar_node_test", ros::init_options::AnonymousName | ros::init_options::NoSigintHandler);
     master_up_ = wait_for([] { return ros::master::check(); }, 30s);
@@ -180,7 +142,7 @@ class UvdarNodeTest : public ::testing::Test {
     ASSERT_TRUE(master_up_) << "roscore did not come up on " << uri_;
     node_ = std::make_unique<Child>(std::vector<std::string>{
         UVSWARM_UVDAR_NODE, "_cameras:=[left]", "_own_body_mask:=false",
-        "_calibration_file:=" + kRealDir + "/calib_results_bf_uv_fe.txt"});
+        "_calibration_file:=" + kRealDir + "/calib_results_bf_uv_fe.txt"}, (ros_home_ / "node.log").string());
     nh_ = std::make_unique<ros::NodeHandle>();
     spinner_ = std::make_unique<ros::AsyncSpinner>(1);
     spinner_->start();
@@ -202,7 +164,7 @@ class UvdarNodeTest : public ::testing::Test {
       return pub_.getNumSubscribers() > 0 && points_sub_.getNumPublishers() > 0 &&
              blinkers_sub_.getNumPublishers() > 0 && poses_sub_.getNumPublishers() > 0 &&
              tracks_sub_.getNumPublishers() > 0 && dropped_ >= 0;
-    }, 30s)) << "the node did not connect (running: " << node_->running() << ")";
+    }, 30s)) << "the node did not connect (running: " << node_->running() << "): " << node_->log_tail(20);
   }
 
   void TearDown() override {
