@@ -540,6 +540,27 @@ TEST(Onboard, GoalSequenceAdvancesWithinGoalRadius) {
   EXPECT_TRUE(ob.final_goal_reached());
 }
 
+// A goal sent in flight (the swarm node's goal topic): the mission restarts at it; the own heading
+// and the model's schedule are untouched.
+TEST(Onboard, SetGoalsReplacesTheMission) {
+  AgentConfig cfg = base_config();
+  cfg.mission.goals_W = {{10, 0, 0}};
+  cfg.mission.goal_radius_m = 3.0;
+  cfg.mission.goal_dwell_s = 0.0;
+  Onboard ob(cfg);
+  ob.step(frame_at(0.0, OwnState{{9, 0, 0}, {0, 0, 0}, 0.0}));  // Within the radius: reached.
+  EXPECT_TRUE(ob.final_goal_reached());
+  ob.set_goals({{0, -10, 0}, {0, -20, 0}});
+  EXPECT_FALSE(ob.final_goal_reached());
+  EXPECT_EQ(ob.goal_index(), 0);
+  EXPECT_EQ(ob.config().mission.goals_W.size(), 2u);
+  // 10 m from the new first goal: f_n = (2/10) (-9, -10, 0) / |.| * 10 -> v = v_m toward it.
+  const Command& cmd = ob.step(frame_at(0.1, OwnState{{9, 0, 0}, {0, 0, 0}, 0.0}));
+  expect_near(cmd.v_ref_W, 2.0 * Vec3(-9, -10, 0).normalized(), 1e-12);
+  ob.set_goals({});  // No goal: it only flocks (alone: hovers).
+  EXPECT_EQ(ob.step(frame_at(0.2, OwnState{{9, 0, 0}, {0, 0, 0}, 0.0})).v_ref_W, Vec3::Zero());
+}
+
 // Two goals, (10, 0, 0) then (10, 10, 0), radius 3 m, the model at 10 Hz: the goal-sequence tests.
 AgentConfig two_goal_config(double dwell_s) {
   AgentConfig cfg = base_config();

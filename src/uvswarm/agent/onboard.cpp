@@ -18,6 +18,11 @@ Onboard::Onboard(AgentConfig config)
   scan_neighbors_H_.reserve(64);
 }
 
+void Onboard::set_goals(std::vector<Vec3> goals_W) {
+  config_.mission.goals_W = std::move(goals_W);
+  mission_ = Mission(config_.mission);
+}
+
 const Command& Onboard::step(const SensorFrame& frame) {
   const double t_s = frame.t_s;
   // 1. Own state: the sample, or at the full flight level the estimator's output.

@@ -61,6 +61,11 @@ class Onboard {
   /// Precondition: frames come in non-decreasing t_s.
   const Command& step(const SensorFrame& frame);
 
+  /// Replaces the goal sequence (in the odometry frame W, m): the mission restarts at its first goal
+  /// (a goal sent to a UAV in flight). Takes effect at the next model step; the other stages keep
+  /// their state.
+  void set_goals(std::vector<Vec3> goals_W);
+
   /// Index of the goal the agent is heading to (== goals.size() - 1 once the last is reached).
   int goal_index() const { return mission_.goal_index(); }
   /// True once the last goal was reached (never true without goals).
@@ -71,6 +76,9 @@ class Onboard {
   const std::vector<swarm::Neighbor>& model_neighbors() const { return neighbors_.last_list().neighbors; }
   const std::vector<int>& model_neighbor_ids() const { return neighbors_.last_list().ids; }
   const std::vector<swarm::VirtualParticle>& model_particles() const { return obstacles_.last_particles(); }
+  /// The obstacles perceived last (not inflated), in H.
+  const std::vector<ObstacleCircle>& obstacle_circles() const { return obstacles_.circles(); }
+  const std::vector<ObstacleLine>& obstacle_lines() const { return obstacles_.lines(); }
   const AgentConfig& config() const { return config_; }
   /// The UVDAR pipeline and its neighbor filter (null / empty without UVDAR).
   const uvdar::Pipeline* uvdar_pipeline() const { return neighbors_.uvdar_pipeline(); }
