@@ -57,6 +57,17 @@ add_executable(uvswarm_uvdar_node uvdar_node.cpp)
 target_link_libraries(uvswarm_uvdar_node PRIVATE uvswarm_uvdar uvswarm_ros_deps)
 set_target_properties(uvswarm_uvdar_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# What a UAV's swarm model saw and did, as RViz markers: the swarm node and the bag recorder.
+add_library(uvswarm_ros_markers STATIC swarm_markers.cpp)
+target_link_libraries(uvswarm_ros_markers PUBLIC uvswarm_agent uvswarm_ros_deps)
+target_include_directories(uvswarm_ros_markers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The swarming velocity for the MRS control manager from the UAV's tracks, laser and odometry. Like
+# the onboard node it links uvswarm_sim for the scenario loader and sim::agent_config only.
+add_executable(uvswarm_swarm_node swarm_node.cpp)
+target_link_libraries(uvswarm_swarm_node PRIVATE uvswarm_sim uvswarm_ros_markers uvswarm_ros_deps)
+set_target_properties(uvswarm_swarm_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 # Software-in-the-loop (`uvswarm run --sil ros1`): one UAV's whole agent::Onboard per node. It links
 # uvswarm_sim for the scenario loader and sim::agent_config only (the agent's configuration is
 # resolved exactly as the simulator does); nothing of the simulator runs in it.

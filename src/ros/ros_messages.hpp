@@ -9,11 +9,16 @@
 #include <memory>
 
 #include <mrs_msgs/PoseWithCovarianceArrayStamped.h>
+#include <mrs_msgs/ReferenceStamped.h>
+#include <mrs_msgs/VelocityReferenceStamped.h>
+#include <nav_msgs/Odometry.h>
 #include <sensor_msgs/Image.h>
+#include <sensor_msgs/LaserScan.h>
 #include <std_msgs/UInt64.h>
 #include <uvdar_core/ImagePointsWithFloatStamped.h>
 #include <uvswarm_msgs/Command.h>
 #include <uvswarm_msgs/SensorFrame.h>
+#include <visualization_msgs/MarkerArray.h>
 
 namespace uvswarm::ros1 {
 
@@ -37,6 +42,12 @@ using ImagePoints = uvdar_core::ImagePointsWithFloatStamped_<Allocator<void>>;
 using Point2D = uvdar_core::Point2DWithFloat_<Allocator<void>>;
 using PoseArray = mrs_msgs::PoseWithCovarianceArrayStamped_<Allocator<void>>;
 using PoseIdentified = mrs_msgs::PoseWithCovarianceIdentified_<Allocator<void>>;
+using LaserScan = sensor_msgs::LaserScan_<Allocator<void>>;
+using Odometry = nav_msgs::Odometry_<Allocator<void>>;
+using VelocityReference = mrs_msgs::VelocityReferenceStamped_<Allocator<void>>;
+using Reference = mrs_msgs::ReferenceStamped_<Allocator<void>>;
+using Marker = visualization_msgs::Marker_<Allocator<void>>;
+using MarkerArray = visualization_msgs::MarkerArray_<Allocator<void>>;
 // Software-in-the-loop (sil_convert.hpp).
 using SilFrame = uvswarm_msgs::SensorFrame_<Allocator<void>>;
 using SilCommand = uvswarm_msgs::Command_<Allocator<void>>;

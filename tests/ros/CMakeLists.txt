@@ -22,6 +22,15 @@ add_dependencies(test_ros_nodes uvswarm_uvdar_node)
 gtest_discover_tests(test_ros_nodes WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 RUN_SERIAL FALSE)
 
+# uvswarm_swarm_node as a process, against a roscore of the test's own (the scans: tests/agent's fixture).
+add_executable(test_ros_swarm_node swarm_node_test.cpp)
+target_link_libraries(test_ros_swarm_node PRIVATE uvswarm_ros_deps uvswarm_ros_child uvswarm_lidar GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_ros_swarm_node PRIVATE
+  UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
+  UVSWARM_SWARM_NODE="$<TARGET_FILE:uvswarm_swarm_node>")
+add_dependencies(test_ros_swarm_node uvswarm_swarm_node)
+gtest_discover_tests(test_ros_swarm_node WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 # Software-in-the-loop: the messages' round trip, and `uvswarm run --sil ros1` against the in-process
 # run (uvswarm starts 4 uvswarm_onboard_node processes, and a roscore on a free loopback port).
 add_executable(test_ros_sil sil_test.cpp)
