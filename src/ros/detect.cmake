@@ -20,6 +20,7 @@ find_path(UVSWARM_STD_MSGS_MSG_DIR Header.msg PATHS /usr/share/std_msgs/msg NO_D
 find_path(UVSWARM_GEOMETRY_MSGS_MSG_DIR Pose.msg PATHS /usr/share/geometry_msgs/msg NO_DEFAULT_PATH)
 find_program(UVSWARM_ROSCORE roscore)
 find_program(UVSWARM_ROSBAG rosbag)  # `rosbag info` in the bag test
+find_program(UVSWARM_ROSLAUNCH roslaunch)  # the launch files' test
 # rosbag's storage library (uvswarm run --rosbag), found directly: its CMake config pulls in Debian's
 # pluginlib, which is ROS 2's and needs ament (not installed).
 find_library(UVSWARM_ROSBAG_STORAGE_LIBRARY rosbag_storage)
@@ -41,7 +42,7 @@ set(UVSWARM_ROS_FOUND OFF)
 set(UVSWARM_ROS_MISSING "")
 foreach(v roscpp_FOUND std_msgs_FOUND sensor_msgs_FOUND geometry_msgs_FOUND UVSWARM_ROS_PYTHON
           UVSWARM_GENCPP_SCRIPT UVSWARM_GENCPP_TEMPLATES UVSWARM_STD_MSGS_MSG_DIR
-          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG
+          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG UVSWARM_ROSLAUNCH
           UVSWARM_ROSBAG_STORAGE_LIBRARY UVSWARM_ROSBAG_INCLUDE_DIR)
   if(NOT ${v})
     list(APPEND UVSWARM_ROS_MISSING ${v})

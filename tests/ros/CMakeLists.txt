@@ -31,6 +31,17 @@ target_compile_definitions(test_ros_swarm_node PRIVATE
 add_dependencies(test_ros_swarm_node uvswarm_swarm_node)
 gtest_discover_tests(test_ros_swarm_node WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# launch/: roslaunch parses the files, finds each node in build/bin, and starts them against a roscore.
+add_executable(test_ros_launch launch_test.cpp)
+target_link_libraries(test_ros_launch PRIVATE uvswarm_ros_deps uvswarm_ros_child yaml-cpp GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_ros_launch PRIVATE
+  UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UVSWARM_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
+  UVSWARM_ROSLAUNCH="${UVSWARM_ROSLAUNCH}")
+add_dependencies(test_ros_launch uvswarm_uvdar_node uvswarm_swarm_node)
+gtest_discover_tests(test_ros_launch WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
 # Software-in-the-loop: the messages' round trip, and `uvswarm run --sil ros1` against the in-process
 # run (uvswarm starts 4 uvswarm_onboard_node processes, and a roscore on a free loopback port).
 add_executable(test_ros_sil sil_test.cpp)
