@@ -96,7 +96,7 @@ add_library(uvswarm_rosbag_deps INTERFACE)  # rosbag_storage and what its header
 target_include_directories(uvswarm_rosbag_deps SYSTEM INTERFACE ${UVSWARM_ROSBAG_INCLUDE_DIRS})
 target_link_libraries(uvswarm_rosbag_deps INTERFACE uvswarm_ros_deps ${UVSWARM_ROSBAG_LIBRARIES})
 add_library(uvswarm_rosbag STATIC bag_recorder.cpp)
-target_link_libraries(uvswarm_rosbag PUBLIC uvswarm_sim PRIVATE uvswarm_rosbag_deps)
+target_link_libraries(uvswarm_rosbag PUBLIC uvswarm_sim PRIVATE uvswarm_rosbag_deps uvswarm_ros_markers)
 target_include_directories(uvswarm_rosbag PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_rosbag)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_ROSBAG)

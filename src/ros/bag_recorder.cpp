@@ -9,12 +9,12 @@
 #include <stdexcept>
 
 #include "ros_messages.hpp"
+#include "swarm_markers.hpp"
 
 namespace uvswarm::ros1 {
 
 namespace {
 
-using Odometry = nav_msgs::Odometry_<Allocator<void>>;
 using TFMessage = tf2_msgs::TFMessage_<Allocator<void>>;
 using Transform = geometry_msgs::TransformStamped_<Allocator<void>>;
 
@@ -51,6 +51,8 @@ struct BagRecorder::Impl {
   bool open = false;
   TFMessage tf;
   Odometry odom;
+  PoseArray neighbors;
+  MarkerArray markers;
 };
 
 BagRecorder::BagRecorder(const std::string& path, const sim::Scenario& sc) : impl_(std::make_unique<Impl>()) {
@@ -95,9 +97,16 @@ void BagRecorder::on_sample(const sim::Simulator& sim) {
   const sim::SimState& s = sim.state();
   const ros::Time t = bag_time(s.t_s);
   for (std::size_t i = 0; i < s.p_W.size(); ++i) {
-    const agent::OwnState& own = sim.onboard(static_cast<int>(i)).own();
+    const agent::Onboard& onboard = sim.onboard(static_cast<int>(i));
+    const agent::OwnState& own = onboard.own();
+    const std::string ns = "/uav" + std::to_string(i);
     fill_odometry(s.t_s, "uav" + std::to_string(i) + "/fcu", own.p_W, own.v_W, attitude_WB(own.yaw_rad, own.R_HB), impl_->odom);
-    impl_->bag.write("/uav" + std::to_string(i) + "/odometry/estimated", t, impl_->odom);
+    impl_->bag.write(ns + "/odometry/estimated", t, impl_->odom);
+    // What its model used at its last step: the neighbors (as uvdar_core's tracks) and the markers.
+    neighbor_poses(onboard, "uav" + std::to_string(i) + "/fcu", ros::Time(s.t_s), impl_->neighbors);
+    impl_->bag.write(ns + "/uvswarm/neighbors", t, impl_->neighbors);
+    swarm_markers(onboard, "world", ros::Time(s.t_s), impl_->markers);
+    impl_->bag.write(ns + "/uvswarm/markers", t, impl_->markers);
   }
 }
 

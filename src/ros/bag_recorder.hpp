@@ -15,6 +15,10 @@ namespace uvswarm::ros1 {
 ///   /uavN/odometry/true         nav_msgs/Odometry: the truth (pose in world, twist in uavN/fcu)
 ///   /uavN/odometry/estimated    nav_msgs/Odometry: the agent's own state (the estimator's at full
 ///                               flight; the ideal odometry at the kinematic level), same frames
+///   /uavN/uvswarm/neighbors     mrs_msgs/PoseWithCovarianceArrayStamped: the neighbors its model used
+///                               at its last step, id = perceived ID, in uavN/fcu (swarm_markers.hpp)
+///   /uavN/uvswarm/markers       visualization_msgs/MarkerArray: neighbors, virtual particles,
+///                               perceived obstacles, forces, in world (as uvswarm_swarm_node's)
 class BagRecorder : public sim::RunObserver {
  public:
   /// Creates `path`; throws std::runtime_error when it cannot.

@@ -2,6 +2,8 @@
 // bag. `rosbag info --yaml` (Debian's rosbag, Python) lists /tf and each UAV's true and estimated
 // odometry with their types and counts; read back with rosbag's C++ API, the true odometry is
 // trajectories.csv's truth and the estimate is the onboard estimator's (near the truth, not equal).
+// Each UAV's model neighbors and markers are there too; in a forest (kinematic flight, ideal
+// neighbors, the laser) they hold the neighbors where they truly are and the trunks the laser saw.
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -12,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +29,9 @@ namespace {
 namespace fs = std::filesystem;
 using Odometry = nav_msgs::Odometry_<uvswarm::ros1::Allocator<void>>;
 using TFMessage = tf2_msgs::TFMessage_<uvswarm::ros1::Allocator<void>>;
+using uvswarm::ros1::Marker;
+using uvswarm::ros1::MarkerArray;
+using uvswarm::ros1::PoseArray;
 
 std::string output_of(const std::string& cmd, int& status) {
   std::string out;
@@ -70,12 +76,26 @@ TEST_F(RosbagRun, RosbagInfoListsTfAndEveryUavsOdometry) {
   for (const auto& t : y["topics"]) topics[t["topic"].as<std::string>()] = {t["type"].as<std::string>(), t["messages"].as<long>()};
   // 3 s at output.trajectory_rate 10 Hz: samples at 0.0 ... 3.0 s. The estimate is sampled after the
   // agents decided, so the last instant (the run ends before deciding on it) has none.
-  EXPECT_EQ(topics.size(), 9u);
+  EXPECT_EQ(topics.size(), 17u);
+  // config/rviz/uvswarm.rviz shows this bag: each of its displays' topics is one of the bag's.
+  const YAML::Node rviz = YAML::LoadFile(UVSWARM_SOURCE_DIR "/config/rviz/uvswarm.rviz");
+  EXPECT_EQ(rviz["Visualization Manager"]["Global Options"]["Fixed Frame"].as<std::string>(), "world");
+  int shown = 0;
+  for (const auto& d : rviz["Visualization Manager"]["Displays"])
+    for (const char* key : {"Topic", "Marker Topic"})
+      if (d[key]) {
+        EXPECT_EQ(topics.count(d[key].as<std::string>()), 1u) << d[key].as<std::string>();
+        ++shown;
+      }
+  EXPECT_EQ(shown, 8);  // Per UAV: markers and estimated odometry.
   EXPECT_EQ(topics["/tf"], std::make_pair(std::string("tf2_msgs/TFMessage"), 31L));
   for (int i = 0; i < 4; ++i) {
     const std::string ns = "/uav" + std::to_string(i);
     EXPECT_EQ(topics[ns + "/odometry/true"], std::make_pair(std::string("nav_msgs/Odometry"), 31L)) << ns;
     EXPECT_EQ(topics[ns + "/odometry/estimated"], std::make_pair(std::string("nav_msgs/Odometry"), 30L)) << ns;
+    // Sampled with the estimate: what the model used at its last step.
+    EXPECT_EQ(topics[ns + "/uvswarm/neighbors"], std::make_pair(std::string("mrs_msgs/PoseWithCovarianceArrayStamped"), 30L)) << ns;
+    EXPECT_EQ(topics[ns + "/uvswarm/markers"], std::make_pair(std::string("visualization_msgs/MarkerArray"), 30L)) << ns;
   }
   EXPECT_DOUBLE_EQ(y["duration"].as<double>(), 3.0);
 }
@@ -136,6 +156,76 @@ TEST_F(RosbagRun, TrueOdometryIsTheTrajectoryAndTheEstimateIsNearIt) {
   EXPECT_LT(max_error_m, 2.0);   // ...of the same UAV (the UAVs start >= 3 m apart).
   // It took off: the truth climbed.
   EXPECT_GT(true_uav1.rbegin()->second[2], true_uav1.begin()->second[2] + 0.5);
+}
+
+// forest_9 for 5 s at the kinematic level, ideal neighbors, each UAV's own laser: the neighbors its
+// model used are where the truth has them (ideal detections through the alpha-beta tracker: within
+// 1 m), in its fcu frame and the markers' world; the laser's trunks appear as obstacles.
+TEST_F(RosbagRun, ModelNeighborsAndMarkersAreWhatTheUavsSaw) {
+  const std::string bag_path = (tmp_ / "forest.bag").string();
+  const std::string cmd = std::string(UVSWARM_CLI) + " run " UVSWARM_SOURCE_DIR "/scenarios/forest_9.yaml --seed 1 --quiet" +
+                          " --set duration=5 --set perception.neighbors.model=ideal --set perception.obstacles.model=lidar" +
+                          " --set flight.model=kinematic --out " + (tmp_ / "forest").string() + " --rosbag " + bag_path + " 2>&1";
+  int status = 0;
+  const std::string log = output_of(cmd, status);
+  ASSERT_EQ(status, 0) << log;
+  std::map<std::pair<long, int>, std::array<double, 3>> truth;  // (tenths of s, agent) -> p_W
+  std::ifstream csv(tmp_ / "forest/trajectories.csv");
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    double t, x, y, z;
+    int agent;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &agent, &x, &y, &z), 5);
+    truth[{std::lround(t * 10), agent}] = {x, y, z};
+  }
+  rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
+  long poses = 0, cylinders = 0, particles = 0, checked = 0;
+  std::map<std::pair<long, int>, std::size_t> neighbor_count, marker_count;  // (sample, agent) -> neighbors
+  for (const rosbag::MessageInstance& m : rosbag::View(bag)) {
+    const std::string& topic = m.getTopic();
+    if (topic.size() < 5 || topic.rfind("/uav", 0) != 0) continue;
+    const int agent = std::atoi(topic.c_str() + 4);
+    if (topic.find("/uvswarm/neighbors") != std::string::npos) {
+      const auto a = m.instantiate<PoseArray>();
+      ASSERT_TRUE(a);
+      EXPECT_EQ(std::string(a->header.frame_id.c_str()), "uav" + std::to_string(agent) + "/fcu");
+      const long k = std::lround(a->header.stamp.toSec() * 10);
+      neighbor_count[{k, agent}] = a->poses.size();
+      const auto& own = truth.at({k, agent});
+      for (const auto& p : a->poses) {
+        ++poses;
+        ASSERT_LT(p.id, 9u);
+        EXPECT_NE(static_cast<int>(p.id), agent);
+        EXPECT_EQ(p.covariance[35], 1e6);  // No orientation estimate.
+        // Kinematic flight is level: fcu is H, rotated by the heading (0 in forest_9) from W.
+        const auto& other = truth.at({k, static_cast<int>(p.id)});
+        const double dx = own[0] + p.pose.position.x - other[0], dy = own[1] + p.pose.position.y - other[1],
+                     dz = own[2] + p.pose.position.z - other[2];
+        EXPECT_LT(std::sqrt(dx * dx + dy * dy + dz * dz), 1.0) << topic << " t " << k / 10.0 << " id " << p.id;
+      }
+    } else if (topic.find("/uvswarm/markers") != std::string::npos) {
+      const auto a = m.instantiate<MarkerArray>();
+      ASSERT_TRUE(a);
+      ASSERT_FALSE(a->markers.empty());
+      EXPECT_EQ(a->markers.front().action, Marker::DELETEALL);
+      const long k = std::lround(a->markers.front().header.stamp.toSec() * 10);
+      for (const auto& mk : a->markers) {
+        if (mk.action == Marker::DELETEALL) continue;
+        EXPECT_EQ(mk.header.frame_id, "world");
+        if (mk.ns == "obstacles" && mk.type == Marker::CYLINDER) ++cylinders;
+        if (mk.ns == "particles") particles += static_cast<long>(mk.points.size());
+        if (mk.ns == "neighbors") marker_count[{k, agent}] = mk.points.size();
+      }
+    }
+  }
+  // Each sample's neighbor markers are its neighbor poses (a bag orders messages of one time by topic).
+  EXPECT_EQ(marker_count, neighbor_count);
+  checked = static_cast<long>(marker_count.size());
+  EXPECT_GT(poses, 9 * 50);  // About a neighbor or more per UAV and sample (the swarm is compact).
+  EXPECT_EQ(checked, 9 * 50);  // 5 s at 10 Hz, each sample after the agents decided.
+  EXPECT_GT(cylinders, 0);   // Trunks seen by the laser,
+  EXPECT_GT(particles, 0);   // and their virtual particles.
 }
 
 }  // namespace
