@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -203,9 +204,12 @@ class SwarmNode {
   void on_poses(const ros1::PoseArray& m) {
     const double t_s = m.header.stamp.toSec();
     if (t_s <= last_poses_t_s_) return drop("a neighbor message", t_s, "a stamp not after the previous one's");
-    for (const auto& p : m.poses)
+    for (const auto& p : m.poses) {
       if (!std::isfinite(p.pose.position.x + p.pose.position.y + p.pose.position.z))
         return drop("a neighbor message", t_s, "neighbor " + std::to_string(p.id) + "'s position is not finite");
+      if (p.id > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
+        return drop("a neighbor message", t_s, "an id beyond " + std::to_string(std::numeric_limits<int>::max()));
+    }
     last_poses_t_s_ = t_s;
     frame_.neighbors_updated = true;
     frame_.neighbors.clear();

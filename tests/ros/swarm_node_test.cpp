@@ -298,14 +298,18 @@ TEST_F(SwarmNode, BadInputIsDroppedCountedAndTheNodeGoesOn) {
   poses_pub_.publish(track(1.04, 2, {4.0, 0.0, 0.0}));
   poses_pub_.publish(track(1.035, 2, {4.0, 0.0, 0.0}));  // Tracks whose stamp goes back.
   ASSERT_TRUE(wait_for([this] { return dropped() == 5; })) << dropped();
+  ros1::PoseArray big_id = track(1.045, 0, {4.0, 0.0, 0.0});
+  big_id.poses[0].id = 1ULL << 40;
+  poses_pub_.publish(big_id);  // An ID no blink code has (and no int holds).
+  ASSERT_TRUE(wait_for([this] { return dropped() == 6; })) << dropped();
   scan_pub_.publish(laser_scan(1.04, agent::fixtures::scan_of_circle(1.04, {3.0, 0.0, 0.0}, 0.3)));
   scan_pub_.publish(laser_scan(1.03, agent::fixtures::scan_of_circle(1.03, {3.0, 0.0, 0.0}, 0.3)));  // A scan whose stamp goes back.
-  ASSERT_TRUE(wait_for([this] { return dropped() == 6; })) << dropped();
+  ASSERT_TRUE(wait_for([this] { return dropped() == 7; })) << dropped();
   ros1::Reference goal;
   goal.header.stamp = ros::Time(1.05);
   goal.header.frame_id = "map";
   goal_pub_.publish(goal);  // A goal in another frame.
-  ASSERT_TRUE(wait_for([this] { return dropped() == 7; })) << dropped();
+  ASSERT_TRUE(wait_for([this] { return dropped() == 8; })) << dropped();
   // Still answering, from the good input only: the neighbor 4 m east, the trunk 3 m east.
   step(1.1, {0.0, 0.0, 5.0}, 0.0, true);
   EXPECT_TRUE(node_->running());
@@ -317,7 +321,7 @@ TEST_F(SwarmNode, BadInputIsDroppedCountedAndTheNodeGoesOn) {
   EXPECT_EQ(nb->points.size(), 1u);
   const std::string log = read_all(tmp_ / "node.log");
   EXPECT_NE(log.find("every range is NaN"), std::string::npos) << log;  // The first drop's line (throttled to 1 a second).
-  EXPECT_EQ(dropped_, 7);
+  EXPECT_EQ(dropped_, 8);
 }
 
 TEST_F(SwarmNode, ABadParameterIsOneLineAndExit2) {
