@@ -50,6 +50,21 @@ constexpr const char* kScenarioSections[] = {"dt", "swarm", "perception"};
 const std::vector<std::pair<std::string, std::string>> kLevels = {
     {"perception.neighbors.model", "ideal"}, {"perception.obstacles.model", "lidar"}, {"flight.model", "kinematic"}};
 
+// A scenario key as a parameter name: swarm.model.max_speed -> swarm/model/max_speed.
+std::string slashed(std::string key) {
+  for (char& c : key) c = c == '.' ? '/' : c;
+  return key;
+}
+
+// The loader's error about an override ("--set k=v: ...") as one about the parameter ("~k (v): ...").
+world::InputError as_parameter_error(const world::InputError& e) {
+  const std::string m = e.what(), set = "--set ";
+  const auto eq = m.find('='), colon = m.find(": ");
+  if (m.rfind(set, 0) != 0 || eq == std::string::npos || colon == std::string::npos || eq > colon) return e;
+  return world::InputError("~" + slashed(m.substr(set.size(), eq - set.size())) + " (" + m.substr(eq + 1, colon - eq - 1) + ")" +
+                           m.substr(colon));
+}
+
 // A parameter's value as YAML text (what `--set key=value` takes).
 std::string yaml_of(XmlRpc::XmlRpcValue& v, const std::string& key) {
   switch (v.getType()) {
@@ -76,9 +91,7 @@ void flatten(const std::string& key, XmlRpc::XmlRpcValue& v, std::vector<std::st
     for (auto& [name, child] : v) flatten(key + "." + name, child, sets);
     return;
   }
-  std::string path = key;
-  for (char& c : path) c = c == '.' ? '/' : c;
-  sets.push_back(key + "=" + yaml_of(v, path));
+  sets.push_back(key + "=" + yaml_of(v, slashed(key)));
 }
 
 struct NodeConfig {
@@ -103,17 +116,21 @@ NodeConfig read_config(const ros::NodeHandle& pnh) {
   for (const auto& [key, level] : kLevels)
     for (const std::string& s : sets)
       if (s.rfind(key + "=", 0) == 0 && s != key + "=" + level)
-        throw world::InputError("~" + key + ": the swarm node runs " + key + "=" + level + " (its inputs are tracks, a laser scan and odometry)");
+        throw world::InputError("~" + slashed(key) + ": the swarm node runs " + key + "=" + level + " (its inputs are tracks, a laser scan and odometry)");
   for (const auto& [key, level] : kLevels) sets.push_back(key + "=" + level);
   sim::Scenario sc;
-  if (!path.empty()) {
-    sc = sim::load_scenario(path, sets);
-  } else {
-    YAML::Node root = YAML::Load("{name: uvswarm_swarm_node, swarm: {count: 1}}");
-    auto source = std::make_shared<world::YamlSource>();
-    source->file = "(the node's parameters)";
-    for (const std::string& s : sets) world::apply_override(root, s, *source);
-    sc = sim::load_scenario(root, source);
+  try {
+    if (!path.empty()) {
+      sc = sim::load_scenario(path, sets);
+    } else {
+      YAML::Node root = YAML::Load("{name: uvswarm_swarm_node, swarm: {count: 1}}");
+      auto source = std::make_shared<world::YamlSource>();
+      source->file = "(the node's parameters)";
+      for (const std::string& s : sets) world::apply_override(root, s, *source);
+      sc = sim::load_scenario(root, source);
+    }
+  } catch (const world::InputError& e) {
+    throw as_parameter_error(e);
   }
   if (index < 0 || index >= sc.swarm.count)
     throw world::InputError("~agent: " + std::to_string(index) + ": the scenario has " + std::to_string(sc.swarm.count) + " UAVs");

@@ -331,12 +331,15 @@ TEST_F(SwarmNode, ABadParameterIsOneLineAndExit2) {
   EXPECT_EQ(node.wait(30s), 2);
   const std::string log = read_all(tmp_ / "bad.log");
   EXPECT_NE(log.find("uvswarm_swarm_node: "), std::string::npos) << log;
-  EXPECT_NE(log.find("max_speed"), std::string::npos) << log;
+  EXPECT_NE(log.find("uvswarm_swarm_node: ~swarm/model/max_speed (-1): 'swarm.model.max_speed' must be > 0, got -1"), std::string::npos)
+      << log;
   ros::param::del("/uav1/uvswarm");
   ros::param::set("/uav1/uvswarm/perception/obstacles/model", std::string("known"));
   Child level({UVSWARM_SWARM_NODE, "__ns:=/uav1", "__name:=uvswarm"}, (tmp_ / "level.log").string());
   EXPECT_EQ(level.wait(30s), 2);
-  EXPECT_NE(read_all(tmp_ / "level.log").find("perception.obstacles.model=lidar"), std::string::npos) << read_all(tmp_ / "level.log");
+  EXPECT_NE(read_all(tmp_ / "level.log").find("~perception/obstacles/model: the swarm node runs perception.obstacles.model=lidar"),
+            std::string::npos)
+      << read_all(tmp_ / "level.log");
 }
 
 }  // namespace
