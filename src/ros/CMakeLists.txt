@@ -46,10 +46,27 @@ target_link_libraries(uvswarm_ros_deps INTERFACE ${roscpp_LIBRARIES})
 target_compile_definitions(uvswarm_ros_deps INTERFACE ROS_PACKAGE_NAME="uvswarm" ROSCONSOLE_BACKEND_LOG4CXX)
 add_dependencies(uvswarm_ros_deps uvswarm_ros_msgs_gen)
 
+# The processes the ROS side starts (roscore, the nodes): `uvswarm run --sil ros1` and the node
+# tests. Plain POSIX, no ROS.
+add_library(uvswarm_ros_child STATIC child_process.cpp)
+target_link_libraries(uvswarm_ros_child PUBLIC uvswarm_geometry)
+target_include_directories(uvswarm_ros_child PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # --- Nodes: each its own executable, thin (conversion and timing); the work is in the libraries. ---
 add_executable(uvswarm_uvdar_node uvdar_node.cpp)
 target_link_libraries(uvswarm_uvdar_node PRIVATE uvswarm_uvdar uvswarm_ros_deps)
 set_target_properties(uvswarm_uvdar_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# What a UAV's swarm model saw and did, as RViz markers: the swarm node and the bag recorder.
+add_library(uvswarm_ros_markers STATIC swarm_markers.cpp)
+target_link_libraries(uvswarm_ros_markers PUBLIC uvswarm_agent uvswarm_ros_deps)
+target_include_directories(uvswarm_ros_markers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The swarming velocity for the MRS control manager from the UAV's tracks, laser and odometry. Like
+# the onboard node it links uvswarm_sim for the scenario loader and sim::agent_config only.
+add_executable(uvswarm_swarm_node swarm_node.cpp)
+target_link_libraries(uvswarm_swarm_node PRIVATE uvswarm_sim uvswarm_ros_markers uvswarm_ros_deps)
+set_target_properties(uvswarm_swarm_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # Software-in-the-loop (`uvswarm run --sil ros1`): one UAV's whole agent::Onboard per node. It links
 # uvswarm_sim for the scenario loader and sim::agent_config only (the agent's configuration is
@@ -67,7 +84,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/bin/package.xml
 # The simulator's side, linked into the `uvswarm` command (src/CMakeLists.txt defines it; it
 # includes only the ROS-free sil_ros1.hpp and calls it when UVSWARM_SIL_ROS1 is defined).
 add_library(uvswarm_sil_ros1 STATIC sil_ros1.cpp)
-target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps)
+target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps uvswarm_ros_child)
 target_include_directories(uvswarm_sil_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_sil_ros1)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_SIL_ROS1)
@@ -79,7 +96,7 @@ add_library(uvswarm_rosbag_deps INTERFACE)  # rosbag_storage and what its header
 target_include_directories(uvswarm_rosbag_deps SYSTEM INTERFACE ${UVSWARM_ROSBAG_INCLUDE_DIRS})
 target_link_libraries(uvswarm_rosbag_deps INTERFACE uvswarm_ros_deps ${UVSWARM_ROSBAG_LIBRARIES})
 add_library(uvswarm_rosbag STATIC bag_recorder.cpp)
-target_link_libraries(uvswarm_rosbag PUBLIC uvswarm_sim PRIVATE uvswarm_rosbag_deps)
+target_link_libraries(uvswarm_rosbag PUBLIC uvswarm_sim PRIVATE uvswarm_rosbag_deps uvswarm_ros_markers)
 target_include_directories(uvswarm_rosbag PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_rosbag)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_ROSBAG)
