@@ -171,6 +171,7 @@ inline void to_msg(const agent::Command& c, const sim::AgentStatus& st, long tic
   s.takeoff_done_s = st.takeoff_done_s.value_or(0.0);
   s.landed = st.landed_s.has_value();
   s.landed_s = st.landed_s.value_or(0.0);
+  s.landing = st.landing;
   s.mpc_solves = st.mpc.solves;
   s.mpc_iterations = st.mpc.iterations;
   s.mpc_max_iterations = st.mpc.max_iterations;
@@ -201,6 +202,7 @@ inline void from_msg(const SilCommand& m, agent::Command& c, sim::AgentStatus& s
   st.estimate.v_W = get(s.estimate_v_W);
   st.takeoff_done_s = s.took_off ? std::optional<double>(s.takeoff_done_s) : std::nullopt;
   st.landed_s = s.landed ? std::optional<double>(s.landed_s) : std::nullopt;
+  st.landing = s.landing;
   st.mpc.solves = s.mpc_solves;
   st.mpc.iterations = s.mpc_iterations;
   st.mpc.max_iterations = s.mpc_max_iterations;

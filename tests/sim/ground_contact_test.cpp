@@ -50,21 +50,40 @@ TEST(GroundContact, WithoutTheFloorTheDescentToTheGroundCountsOnce) {
   EXPECT_EQ(r.collisions_uav_ground, 1) << "resting on the ground is one contact, not one per tick";
 }
 
-TEST(GroundContact, TakeOffAndLandingAreNoContact) {
-  // Full flight: from the ground up, a 15 m hop, down again.
-  const Scenario s = load_scenario(write_scenario("hop", R"(
+// Full flight: from the ground up, a 15 m hop, down again.
+Scenario hop(double duration_s) {
+  return load_scenario(write_scenario("hop", R"(
 name: hop
-duration: 60
+duration: )" + std::to_string(duration_s) + R"(
 swarm:
   start: {positions: [[0, 0, 5]]}
   goal: [15, 0, 5]
 flight: {model: full}
 )"),
-                                   {});
-  Simulator sim(s, 1);
-  const RunSummary r = sim.run();
+                       {});
+}
+
+// When agent 0 first came down to the ground after flying (truth), s.
+struct TouchDownWatch : RunObserver {
+  double flown_m = 0.0, touch_down_s = -1.0;
+  void on_trajectory(const SimState& s) override {
+    flown_m = std::max(flown_m, s.p_W[0].z());
+    if (touch_down_s < 0.0 && flown_m > 1.0 && s.p_W[0].z() <= 0.02) touch_down_s = s.t_s;
+  }
+};
+
+TEST(GroundContact, TakeOffAndLandingAreNoContact) {
+  Simulator sim(hop(60.0), 1);
+  TouchDownWatch watch;
+  const RunSummary r = sim.run(&watch);
   ASSERT_EQ(r.flight.landed, 1);
+  ASSERT_GT(watch.touch_down_s, 0.0);
   EXPECT_EQ(r.collisions_uav_ground, 0);
+  // A run that ends on the touch-down, before the landing is confirmed, has none either.
+  Simulator cut(hop(watch.touch_down_s + 0.2), 1);
+  const RunSummary rc = cut.run();
+  ASSERT_EQ(rc.flight.landed, 0) << "the check means nothing once the landing is confirmed";
+  EXPECT_EQ(rc.collisions_uav_ground, 0);
 }
 
 }  // namespace

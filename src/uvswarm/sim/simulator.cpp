@@ -42,6 +42,7 @@ AgentStatus status_of(const agent::Onboard& a) {
     s.estimate = st->flight_estimate();
     s.takeoff_done_s = st->takeoff_done_s();
     s.landed_s = st->landed_s();
+    s.landing = st->landing() || st->landed_s().has_value();
     s.mpc = st->mpc_stats();
   }
   s.avoidance_manoeuvres = a.avoidance_manoeuvres();
@@ -440,11 +441,12 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.uv_frames_lost = c.lost;
     summary_.uv_frames_with_sun = c.with_sun;
   }
-  // Ground contacts: every touch from flight but the landing of a UAV that landed.
+  // Ground contacts: every touch from flight but the last of a UAV that rests on the ground landing
+  // (or landed): its touch-down.
   summary_.collisions_uav_ground = 0;
   for (std::size_t i = 0; i < ground_touches_.size(); ++i) {
-    const bool landed = flight_ && (link_ ? remote_status_[i] : status_of(agents_[i])).landed_s.has_value();
-    summary_.collisions_uav_ground += std::max(0, ground_touches_[i] - (landed ? 1 : 0));
+    const bool touched_down = flight_ && on_ground_[i] && (link_ ? remote_status_[i] : status_of(agents_[i])).landing;
+    summary_.collisions_uav_ground += std::max(0, ground_touches_[i] - (touched_down ? 1 : 0));
   }
   if (flight_) {
     FlightSummary& fs = summary_.flight;

@@ -101,6 +101,7 @@ struct AgentStatus {
   flight::FlightEstimate estimate;        ///< The estimate the command was made from (valid: full flight, initialised).
   std::optional<double> takeoff_done_s;   ///< Full flight: when the take-off was complete, s.
   std::optional<double> landed_s;         ///< Full flight: when it landed, s.
+  bool landing = false;                   ///< Full flight: it is landing or has landed.
   flight::MpcStats mpc;                   ///< Full flight: the MPC's counters.
   long avoidance_manoeuvres = 0;          ///< The supervisor's manoeuvres.
   agent::LidarCounts lidar;               ///< The laser extraction's counts.

@@ -8,6 +8,7 @@ bool took_off
 float64 takeoff_done_s
 bool landed
 float64 landed_s
+bool landing
 int64 mpc_solves
 int64 mpc_iterations
 int32 mpc_max_iterations
