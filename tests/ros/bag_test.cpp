@@ -23,8 +23,11 @@
 #include <string>
 
 #include "ros_messages.hpp"
+#include "test_util.hpp"
 
 namespace {
+
+using uvswarm::ros1::test::output_of;
 
 namespace fs = std::filesystem;
 using Odometry = nav_msgs::Odometry_<uvswarm::ros1::Allocator<void>>;
@@ -33,14 +36,18 @@ using uvswarm::ros1::Marker;
 using uvswarm::ros1::MarkerArray;
 using uvswarm::ros1::PoseArray;
 
-std::string output_of(const std::string& cmd, int& status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) out.append(buf.data(), n);
-  status = pclose(p);
-  return out;
+// A run's trajectories.csv (t_s,agent,x_m,y_m,z_m,...): (tenths of s, agent) -> p_W.
+using Truth = std::map<std::pair<long, int>, std::array<double, 3>>;
+void read_truth(const fs::path& csv_path, Truth& truth) {
+  std::ifstream csv(csv_path);
+  std::string line;
+  std::getline(csv, line);
+  while (std::getline(csv, line)) {
+    double t, x, y, z;
+    int agent;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &agent, &x, &y, &z), 5);
+    truth[{std::lround(t * 10), agent}] = {x, y, z};
+  }
 }
 
 class RosbagRun : public ::testing::Test {
@@ -102,16 +109,8 @@ TEST_F(RosbagRun, RosbagInfoListsTfAndEveryUavsOdometry) {
 
 TEST_F(RosbagRun, TrueOdometryIsTheTrajectoryAndTheEstimateIsNearIt) {
   // trajectories.csv: t_s,agent,x_m,y_m,z_m,... (4 decimals).
-  std::map<std::pair<long, int>, std::array<double, 3>> truth;
-  std::ifstream csv(tmp_ / "run/trajectories.csv");
-  std::string line;
-  std::getline(csv, line);
-  while (std::getline(csv, line)) {
-    double t, x, y, z;
-    int agent;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &agent, &x, &y, &z), 5);
-    truth[{std::lround(t * 10), agent}] = {x, y, z};
-  }
+  Truth truth;
+  ASSERT_NO_FATAL_FAILURE(read_truth(tmp_ / "run/trajectories.csv", truth));
   rosbag::Bag bag(tmp_ / "run.bag", rosbag::bagmode::Read);
   int matched = 0, estimates = 0, tfs = 0;
   double max_error_m = 0.0;
@@ -169,16 +168,8 @@ TEST_F(RosbagRun, ModelNeighborsAndMarkersAreWhatTheUavsSaw) {
   int status = 0;
   const std::string log = output_of(cmd, status);
   ASSERT_EQ(status, 0) << log;
-  std::map<std::pair<long, int>, std::array<double, 3>> truth;  // (tenths of s, agent) -> p_W
-  std::ifstream csv(tmp_ / "forest/trajectories.csv");
-  std::string line;
-  std::getline(csv, line);
-  while (std::getline(csv, line)) {
-    double t, x, y, z;
-    int agent;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%lf,%lf,%lf", &t, &agent, &x, &y, &z), 5);
-    truth[{std::lround(t * 10), agent}] = {x, y, z};
-  }
+  Truth truth;
+  ASSERT_NO_FATAL_FAILURE(read_truth(tmp_ / "forest/trajectories.csv", truth));
   rosbag::Bag bag(bag_path, rosbag::bagmode::Read);
   long poses = 0, cylinders = 0, particles = 0, checked = 0;
   std::map<std::pair<long, int>, std::size_t> neighbor_count, marker_count;  // (sample, agent) -> neighbors

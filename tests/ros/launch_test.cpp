@@ -6,9 +6,6 @@
 #include <ros/ros.h>
 #include <yaml-cpp/yaml.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <array>
@@ -24,8 +21,13 @@
 #include <vector>
 
 #include "child_process.hpp"
+#include "test_util.hpp"
 
 namespace {
+
+using uvswarm::ros1::test::output_of;
+using uvswarm::ros1::test::free_loopback_port;
+using uvswarm::ros1::test::wait_for;
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
@@ -33,16 +35,6 @@ namespace fs = std::filesystem;
 const std::string kLaunch = UVSWARM_SOURCE_DIR "/launch/uvdar_swarm.launch";
 
 // A command's stdout (the shell's), and its exit status.
-std::string output_of(const std::string& cmd, int& status) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return out;
-  std::array<char, 4096> buf{};
-  for (std::size_t n; (n = std::fread(buf.data(), 1, buf.size(), p)) > 0;) out.append(buf.data(), n);
-  status = pclose(p);
-  return out;
-}
-
 class LaunchFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -98,28 +90,6 @@ TEST_F(LaunchFiles, EveryNodeIsABuiltExecutable) {
   EXPECT_EQ(names, (std::set<std::string>{"/uav1/uvdar", "/uav1/uvswarm"}));
   // uvdar:=false leaves the cameras to uvdar_core's nodes.
   EXPECT_EQ(roslaunch("--nodes " + kLaunch + " uvdar:=false", status), "/uav1/uvswarm\n");
-}
-
-int free_loopback_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  int port = -1;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-    port = ntohs(a.sin_port);
-  close(fd);
-  return port;
-}
-
-bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(20ms);
-  }
-  return done();
 }
 
 TEST_F(LaunchFiles, UvdarSwarmComesUpAgainstARoscoreOnLoopback) {

@@ -12,9 +12,6 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -35,8 +32,13 @@
 
 #include "child_process.hpp"
 #include "sil_convert.hpp"
+#include "test_util.hpp"
 
 namespace {
+
+using uvswarm::ros1::test::free_loopback_port;
+using uvswarm::ros1::test::listening;
+using uvswarm::ros1::test::read_all;
 
 using namespace uvswarm;
 using namespace std::chrono_literals;
@@ -204,38 +206,7 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
 
 // --- The whole run, through processes. ---
 
-int free_loopback_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  int port = -1;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-    port = ntohs(a.sin_port);
-  close(fd);
-  return port;
-}
-
-bool listening(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = htons(static_cast<std::uint16_t>(port));
-  const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  close(fd);
-  return ok;
-}
-
 using Child = ros1::ChildProcess;
-
-std::string read_all(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 nlohmann::json summary_without_timing(const fs::path& dir) {
   nlohmann::json j = nlohmann::json::parse(read_all(dir / "summary.json"));

@@ -6,9 +6,6 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -28,42 +25,23 @@
 #include "../agent/scan_fixtures.hpp"
 #include "child_process.hpp"
 #include "ros_messages.hpp"
+#include "test_util.hpp"
 
 namespace {
 
+using uvswarm::ros1::test::free_loopback_port;
+using uvswarm::ros1::test::read_all;
+
 using namespace uvswarm;
 using namespace std::chrono_literals;
+
+// Most waits here are for one message or counter: 15 s unless told.
+bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds timeout = 15s) {
+  return uvswarm::ros1::test::wait_for(done, timeout);
+}
+
 namespace fs = std::filesystem;
 using Child = ros1::ChildProcess;
-
-int free_loopback_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof a;
-  int port = -1;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0)
-    port = ntohs(a.sin_port);
-  close(fd);
-  return port;
-}
-
-std::string read_all(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds timeout = 15s) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return done();
-}
 
 constexpr const char* kFrame = "uav1/world_origin";
 

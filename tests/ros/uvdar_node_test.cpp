@@ -6,9 +6,6 @@
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -35,8 +32,12 @@
 #include "uvswarm/uvdar/camera_rig.hpp"
 #include "uvswarm/uvdar/led_layout.hpp"
 #include "uvswarm/uvdar/renderer.hpp"
+#include "test_util.hpp"
 
 namespace {
+
+using uvswarm::ros1::test::free_loopback_port;
+using uvswarm::ros1::test::wait_for;
 
 using namespace std::chrono_literals;
 using uvswarm::ros1::Image;
@@ -46,31 +47,6 @@ using uvswarm::ros1::PoseArray;
 const std::string kRealDir = UVSWARM_SOURCE_DIR "/../shared/data/uvdar-real";
 
 using Child = uvswarm::ros1::ChildProcess;
-
-int free_loopback_port() {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  socklen_t len = sizeof a;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 || getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    close(fd);
-    return -1;
-  }
-  const int port = ntohs(a.sin_port);
-  close(fd);
-  return port;
-}
-
-bool wait_for(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return done();
-}
 
 // The messages received on one topic, by stamp.
 struct Received {
