@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "uvswarm/geometry/check.hpp"
 #include "uvswarm/sim/metrics.hpp"
@@ -442,12 +443,8 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.uv_frames_with_sun = c.with_sun;
   }
   // Ground contacts: every touch from flight but the last of a UAV that rests on the ground landing
-  // (or landed): its touch-down.
-  summary_.collisions_uav_ground = 0;
-  for (std::size_t i = 0; i < ground_touches_.size(); ++i) {
-    const bool touched_down = flight_ && on_ground_[i] && (link_ ? remote_status_[i] : status_of(agents_[i])).landing;
-    summary_.collisions_uav_ground += std::max(0, ground_touches_[i] - (touched_down ? 1 : 0));
-  }
+  // (or landed), its touch-down (taken off below, with the flight stack's status).
+  summary_.collisions_uav_ground = std::accumulate(ground_touches_.begin(), ground_touches_.end(), 0);
   if (flight_) {
     FlightSummary& fs = summary_.flight;
     fs = {};
@@ -461,6 +458,7 @@ RunSummary Simulator::run(RunObserver* obs) {
         fs.takeoff_time_max_s = std::max(fs.takeoff_time_max_s, *st.takeoff_done_s);
       }
       if (st.landed_s) ++fs.landed;
+      if (st.landing && on_ground_[i] && ground_touches_[i] > 0) --summary_.collisions_uav_ground;
       fs.avoidance_manoeuvres += st.avoidance_manoeuvres;
       const flight::MpcStats& m = st.mpc;
       fs.mpc_solves += m.solves;
