@@ -15,9 +15,10 @@ set_directory_properties(PROPERTIES COMPILE_DEFINITIONS "${_uvswarm_defs_before}
 find_program(UVSWARM_ROS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_file(UVSWARM_GENCPP_SCRIPT gen_cpp.py PATHS /usr/lib/gencpp NO_DEFAULT_PATH)
 find_path(UVSWARM_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEFAULT_PATH)
-# The .msg definitions of the nested types (ros-std-msgs, ros-geometry-msgs).
+# The .msg definitions of the nested types (ros-std-msgs, ros-geometry-msgs, ros-sensor-msgs).
 find_path(UVSWARM_STD_MSGS_MSG_DIR Header.msg PATHS /usr/share/std_msgs/msg NO_DEFAULT_PATH)
 find_path(UVSWARM_GEOMETRY_MSGS_MSG_DIR Pose.msg PATHS /usr/share/geometry_msgs/msg NO_DEFAULT_PATH)
+find_path(UVSWARM_SENSOR_MSGS_MSG_DIR Image.msg PATHS /usr/share/sensor_msgs/msg NO_DEFAULT_PATH)
 find_program(UVSWARM_ROSCORE roscore)
 find_program(UVSWARM_ROSBAG rosbag)  # `rosbag info` in the bag test
 find_program(UVSWARM_ROSLAUNCH roslaunch)  # the launch files' test
@@ -42,7 +43,7 @@ set(UVSWARM_ROS_FOUND OFF)
 set(UVSWARM_ROS_MISSING "")
 foreach(v roscpp_FOUND std_msgs_FOUND sensor_msgs_FOUND geometry_msgs_FOUND UVSWARM_ROS_PYTHON
           UVSWARM_GENCPP_SCRIPT UVSWARM_GENCPP_TEMPLATES UVSWARM_STD_MSGS_MSG_DIR
-          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG UVSWARM_ROSLAUNCH
+          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_SENSOR_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG UVSWARM_ROSLAUNCH
           UVSWARM_ROSBAG_STORAGE_LIBRARY UVSWARM_ROSBAG_INCLUDE_DIR)
   if(NOT ${v})
     list(APPEND UVSWARM_ROS_MISSING ${v})

@@ -4,13 +4,17 @@
 //   in:  sensor_frame     uvswarm_msgs/SensorFrame: this UAV's sensors of one simulator tick
 //   out: command          uvswarm_msgs/Command: the answer to that frame, stamped with its tick
 //        ~dropped_frames  std_msgs/UInt64 (latched): frames dropped as bad input
+//        ~dropped_images  std_msgs/UInt64 (latched): UV images that could not be read (wrong encoding
+//                         or size); that camera's frame counts as lost, and the tick is answered
 //
 // Lockstep: every frame is answered by exactly one command, in the frame's tick and time; nothing
-// depends on the wall clock. The agent's configuration is resolved exactly as the simulator does
-// (sim::agent_config) from ~scenario (a scenario file), ~agent (its index), ~seed (a string: a
-// 64-bit seed; empty: the file's) and ~set (a list of "key=value" overrides, as `--set`).
+// depends on the wall clock (the command carries the node's wall times only as diagnostics). The
+// agent's configuration is resolved exactly as the simulator does (sim::agent_config) from
+// ~scenario (a scenario file), ~agent (its index), ~seed (a string: a 64-bit seed; empty: the
+// file's) and ~set (a list of "key=value" overrides, as `--set`).
 #include <ros/ros.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -28,6 +32,7 @@
 namespace {
 
 using namespace uvswarm;
+using Clock = std::chrono::steady_clock;
 
 agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
   std::string path, seed_text;
@@ -58,7 +63,9 @@ class OnboardNode {
   OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config) : onboard_(std::move(config)) {
     command_pub_ = nh.advertise<ros1::SilCommand>("command", 10);
     dropped_pub_ = pnh.advertise<ros1::UInt64>("dropped_frames", 1, /*latch=*/true);
-    publish_dropped();
+    dropped_images_pub_ = pnh.advertise<ros1::UInt64>("dropped_images", 1, /*latch=*/true);
+    publish(dropped_pub_, dropped_);
+    publish(dropped_images_pub_, dropped_images_);
     // No Nagle: one small message each way per tick.
     frame_sub_ = nh.subscribe<ros1::SilFrame>(
         "sensor_frame", 10, [this](const boost::shared_ptr<const ros1::SilFrame>& m) { on_frame(*m); },
@@ -75,21 +82,34 @@ class OnboardNode {
       ++dropped_;
       ROS_WARN_THROTTLE(1.0, "uvswarm_onboard_node: dropped the frame of tick %llu: %s (%llu dropped so far)",
                         static_cast<unsigned long long>(m.tick), bad, static_cast<unsigned long long>(dropped_));
-      publish_dropped();
+      publish(dropped_pub_, dropped_);
       return;
     }
     last_tick_ = m.tick;
     last_t_s_ = m.t_s;
+    const auto t0 = Clock::now();
     ros1::from_msg(m, frame_);
+    for (std::size_t c = 0; c < m.uv.size(); ++c)
+      if (const char* why = m.uv[c].fresh ? ros1::image_problem(m.uv[c].image) : nullptr) {
+        frame_.uv[c].fresh = false;
+        ++dropped_images_;
+        ROS_WARN_THROTTLE(1.0, "uvswarm_onboard_node: tick %llu: UV camera %zu's image has %s; the frame counts as lost (%llu so far)",
+                          static_cast<unsigned long long>(m.tick), c, why, static_cast<unsigned long long>(dropped_images_));
+        publish(dropped_images_pub_, dropped_images_);
+      }
+    const auto t1 = Clock::now();
     const agent::Command& c = onboard_.step(frame_);
+    const auto t2 = Clock::now();
     ros1::to_msg(c, sim::status_of(onboard_), static_cast<long>(m.tick), m.t_s, command_);
+    command_.node_convert_s = std::chrono::duration<double>(t1 - t0).count();
+    command_.node_step_s = std::chrono::duration<double>(t2 - t1).count();
     command_pub_.publish(command_);
   }
 
-  void publish_dropped() {
+  static void publish(ros::Publisher& pub, std::uint64_t count) {
     ros1::UInt64 msg;
-    msg.data = dropped_;
-    dropped_pub_.publish(msg);
+    msg.data = count;
+    pub.publish(msg);
   }
 
   agent::Onboard onboard_;
@@ -97,8 +117,8 @@ class OnboardNode {
   ros1::SilCommand command_;
   std::optional<std::uint64_t> last_tick_;
   double last_t_s_ = -1e300;
-  std::uint64_t dropped_ = 0;
-  ros::Publisher command_pub_, dropped_pub_;
+  std::uint64_t dropped_ = 0, dropped_images_ = 0;
+  ros::Publisher command_pub_, dropped_pub_, dropped_images_pub_;
   ros::Subscriber frame_sub_;
 };
 

@@ -1,10 +1,12 @@
 // Software-in-the-loop over ROS 1: agent::SensorFrame and agent::Command (with the agent's
 // sim::AgentStatus) to and from uvswarm_msgs/SensorFrame and uvswarm_msgs/Command. Every double is a
 // float64 and every matrix its 9 entries, so a round trip is bit-exact (tests/ros/sil_test.cpp).
-// The uvdar level's images are not carried (the simulator refuses it under SIL for now).
+// At the uvdar level a fresh camera frame carries its image as a sensor_msgs/Image (mono8).
 #pragma once
 
 #include <cmath>
+#include <cstring>
+#include <string>
 
 #include "ros_messages.hpp"
 #include "uvswarm/agent/sensor_frame.hpp"
@@ -39,6 +41,41 @@ geometry::Mat3 get_mat3(const A& a) {
 /// throws outside [0, 2^32) s: such a time (or a NaN) is stamped 0.
 inline ros::Time stamp_of(double t_s) { return std::isfinite(t_s) && t_s >= 0.0 && t_s < 4.0e9 ? ros::Time(t_s) : ros::Time(0); }
 
+/// A fresh UV frame's image (the uvdar level) into `img`, row by row (the view may have a stride);
+/// otherwise an empty image: only fresh frames are read.
+template <class I>
+void put_image(const agent::UvFrame& f, std::size_t camera, I& img) {
+  const uvdar::ImageView& v = f.image;
+  if (!f.fresh || v.data == nullptr || v.width_px <= 0 || v.height_px <= 0) {
+    img.height = img.width = img.step = 0;
+    img.encoding.clear();
+    img.data.clear();
+    return;
+  }
+  img.header.stamp = stamp_of(f.t_s);
+  img.header.frame_id = "uv" + std::to_string(camera);
+  img.height = static_cast<std::uint32_t>(v.height_px);
+  img.width = static_cast<std::uint32_t>(v.width_px);
+  img.encoding = "mono8";
+  img.is_bigendian = 0;
+  img.step = img.width;
+  img.data.resize(static_cast<std::size_t>(v.width_px) * static_cast<std::size_t>(v.height_px));
+  for (int r = 0; r < v.height_px; ++r)
+    std::memcpy(img.data.data() + static_cast<std::size_t>(r) * img.step,
+                v.data + static_cast<std::ptrdiff_t>(r) * v.stride_bytes, img.width);
+}
+
+/// Why an image the node received cannot be read as the UV frame (nullptr: it can, or it is empty).
+template <class I>
+const char* image_problem(const I& img) {
+  if (img.data.empty() && img.width == 0 && img.height == 0) return nullptr;
+  if (img.encoding != "mono8" && img.encoding != "8UC1") return "an encoding other than mono8";
+  if (img.width == 0 || img.height == 0 || img.width > 65535 || img.height > 65535 || img.step < img.width)
+    return "a width, height or step that do not fit";
+  if (img.data.size() < static_cast<std::size_t>(img.step) * img.height) return "fewer bytes than step x height";
+  return nullptr;
+}
+
 /// The simulator's side: agent i's frame of `tick` into `m` (its containers keep their capacity).
 inline void to_msg(const agent::SensorFrame& f, long tick, SilFrame& m) {
   m.header.stamp = stamp_of(f.t_s);
@@ -71,6 +108,7 @@ inline void to_msg(const agent::SensorFrame& f, long tick, SilFrame& m) {
   for (std::size_t c = 0; c < f.uv.size(); ++c) {
     m.uv[c].fresh = f.uv[c].fresh;
     m.uv[c].t_s = f.uv[c].t_s;
+    put_image(f.uv[c], c, m.uv[c].image);
     m.uv[c].points.resize(f.uv[c].points.size());
     for (std::size_t k = 0; k < f.uv[c].points.size(); ++k) {
       const uvdar::Point& p = f.uv[c].points[k];
@@ -123,7 +161,11 @@ inline void from_msg(const SilFrame& m, agent::SensorFrame& f) {
   for (std::size_t c = 0; c < m.uv.size(); ++c) {
     f.uv[c].fresh = m.uv[c].fresh;
     f.uv[c].t_s = m.uv[c].t_s;
-    f.uv[c].image = {};
+    // The view points into the message, which outlives the agent's step on it.
+    const auto& img = m.uv[c].image;
+    f.uv[c].image = img.data.empty() || image_problem(img) ? uvdar::ImageView{}
+                                                             : uvdar::ImageView{img.data.data(), static_cast<int>(img.width),
+                                                                                static_cast<int>(img.height), static_cast<int>(img.step)};
     f.uv[c].points.clear();
     for (const auto& q : m.uv[c].points) f.uv[c].points.push_back({q.x_px, q.y_px, q.peak, q.sum});
   }

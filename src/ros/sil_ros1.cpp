@@ -13,7 +13,10 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -87,6 +90,35 @@ std::string xml_escape(const std::string& s) {
 
 std::string seed_text(const Ros1Options& o) { return o.seed ? std::to_string(*o.seed) : std::string(); }
 
+// Wall times on a log scale (bins 5 % wide from 1 us): quantiles within 5 %, in fixed memory.
+class LatencyHistogram {
+ public:
+  void add(double s) {
+    const double us = std::max(s * 1e6, 1.0);
+    const auto k = std::min(static_cast<std::size_t>(std::log(us) / std::log(kRatio)), bins_.size() - 1);
+    ++bins_[k];
+    ++count_;
+    sum_s_ += s;
+    max_s_ = std::max(max_s_, s);
+  }
+  long count() const { return count_; }
+  double mean_s() const { return count_ ? sum_s_ / static_cast<double>(count_) : 0.0; }
+  double max_s() const { return max_s_; }
+  double quantile_s(double q) const {  // The upper edge of the bin that holds it.
+    const auto want = static_cast<long>(std::ceil(q * static_cast<double>(count_)));
+    long seen = 0;
+    for (std::size_t k = 0; k < bins_.size(); ++k)
+      if ((seen += bins_[k]) >= want) return std::min(std::pow(kRatio, static_cast<double>(k + 1)) * 1e-6, max_s_);
+    return max_s_;
+  }
+
+ private:
+  static constexpr double kRatio = 1.05;
+  std::array<long, 400> bins_{};  // Up to 1.05^400 us: beyond any timeout.
+  long count_ = 0;
+  double sum_s_ = 0.0, max_s_ = 0.0;
+};
+
 class Link final : public Ros1Link {
  public:
   Link(const sim::Scenario& sc, const Ros1Options& o) : n_(sc.swarm.count), timeout_s_(o.answer_timeout_s), poll_(o.poll) {
@@ -127,6 +159,7 @@ class Link final : public Ros1Link {
     clock_pub_ = nh_->advertise<Clock>("/clock", 10);
     frames_.resize(static_cast<std::size_t>(n_));
     answered_.assign(static_cast<std::size_t>(n_), -1);
+    published_.resize(static_cast<std::size_t>(n_));
     for (int i = 0; i < n_; ++i) {
       const std::string ns = "/uav" + std::to_string(i);
       ros::param::set(ns + "/onboard/scenario", o.scenario_path);
@@ -179,8 +212,11 @@ class Link final : public Ros1Link {
     clock.clock = ros1::stamp_of(frames.front().t_s);
     clock_pub_.publish(clock);
     for (int i = 0; i < n_; ++i) {
-      ros1::to_msg(frames[static_cast<std::size_t>(i)], tick, frames_[static_cast<std::size_t>(i)]);
-      frame_pubs_[static_cast<std::size_t>(i)].publish(frames_[static_cast<std::size_t>(i)]);
+      const auto k = static_cast<std::size_t>(i);
+      ros1::to_msg(frames[k], tick, frames_[k]);
+      bytes_ += ros::serialization::serializationLength(frames_[k]);
+      frame_pubs_[k].publish(frames_[k]);
+      published_[k] = steady::now();
     }
     const auto t1 = steady::now();
     auto last_progress = t1;
@@ -212,10 +248,18 @@ class Link final : public Ros1Link {
   }
 
   std::string timing() const override {
-    char buf[256];
+    char buf[640];
     const double per = ticks_ ? 1e6 / static_cast<double>(ticks_) : 0.0;
-    std::snprintf(buf, sizeof buf, "SIL: %ld ticks; per tick %.0f us sending %d frames, %.0f us waiting for the commands",
-                  ticks_, send_s_ * per, n_, wait_s_ * per);
+    const double messages = std::max<double>(static_cast<double>(latency_.count()), 1.0);
+    const double wall_s = send_s_ + wait_s_;
+    std::snprintf(buf, sizeof buf,
+                  "SIL: %ld ticks; per tick %.0f us sending %d frames (%.1f kB each, %.0f MB/s of wall time), %.0f us waiting "
+                  "for the commands; per frame, published to its command back: mean %.0f us, p50 %.0f, p99 %.0f, max %.0f, "
+                  "of which in the node %.0f us converting and %.0f us in the agent's step",
+                  ticks_, send_s_ * per, n_, static_cast<double>(bytes_) / messages / 1e3,
+                  wall_s > 0.0 ? static_cast<double>(bytes_) / wall_s / 1e6 : 0.0, wait_s_ * per, latency_.mean_s() * 1e6,
+                  latency_.quantile_s(0.5) * 1e6, latency_.quantile_s(0.99) * 1e6, latency_.max_s() * 1e6,
+                  node_convert_s_ / messages * 1e6, node_step_s_ / messages * 1e6);
     return buf;
   }
 
@@ -228,6 +272,9 @@ class Link final : public Ros1Link {
     }
     ros1::from_msg(c, (*commands_)[static_cast<std::size_t>(i)], (*status_)[static_cast<std::size_t>(i)]);
     answered_[static_cast<std::size_t>(i)] = tick_;
+    latency_.add(std::chrono::duration<double>(steady::now() - published_[static_cast<std::size_t>(i)]).count());
+    node_convert_s_ += c.node_convert_s;
+    node_step_s_ += c.node_step_s;
   }
 
   void check_nodes() {
@@ -255,13 +302,15 @@ class Link final : public Ros1Link {
   std::optional<std::string> error_;
   long ticks_ = 0;
   double send_s_ = 0.0, wait_s_ = 0.0;
+  std::vector<steady::time_point> published_;  // Per UAV: when this tick's frame went out.
+  LatencyHistogram latency_;
+  std::uint64_t bytes_ = 0;                     // Frames serialized, all ticks.
+  double node_convert_s_ = 0.0, node_step_s_ = 0.0;
 };
 
 }  // namespace
 
 std::string unsupported(const sim::Scenario& sc) {
-  if (sc.neighbors.model == sim::NeighborModel::kUvdar)
-    return "perception.neighbors.model=uvdar (UV images) is not carried over ROS yet; uvdar-points, ideal and noisy are";
   if (sc.flight.collision_avoidance) return "flight.collision_avoidance (the supervisor's radio) is relayed in process only";
   return {};
 }

@@ -27,8 +27,8 @@ struct Ros1Options {
   std::function<void()> poll;            ///< Called while waiting (may throw: Ctrl-C).
 };
 
-/// Why the scenario cannot run under SIL (empty: it can). Not yet: the uvdar level's images and
-/// the collision-avoidance supervisor's radio.
+/// Why the scenario cannot run under SIL (empty: it can). Not yet: the collision-avoidance
+/// supervisor's radio.
 std::string unsupported(const sim::Scenario& sc);
 
 /// Writes `path`: a roslaunch file that starts the scenario's onboard nodes (on any machine of the
@@ -39,7 +39,8 @@ void write_launch(const sim::Scenario& sc, const Ros1Options& options, const std
 class Ros1Link : public sim::AgentLink {
  public:
   /// Where the exchanges' wall time went (one line): serializing and sending the frames, waiting
-  /// for the commands (the nodes' work, the transport's latency), per tick.
+  /// for the commands, per tick; each frame's latency (published to its command back: mean and
+  /// quantiles) and the part of it the node spent converting and stepping the agent.
   virtual std::string timing() const = 0;
 };
 

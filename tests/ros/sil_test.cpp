@@ -1,14 +1,15 @@
 // Software-in-the-loop over ROS 1 (`uvswarm run --sil ros1`, docs/ros.md).
 // SilMessages: a SensorFrame and a Command with its status survive to_msg, ROS serialization and
-// from_msg bit for bit (every field set, none left at its default).
+// from_msg bit for bit (every field set, none left at its default); a fresh UV image crosses as
+// mono8 pixel for pixel, a stale one not at all, and an unreadable one is named.
 // SilRun: a short open_4 through --sil ros1 (4 uvswarm_onboard_node processes, a roscore that
 // uvswarm starts itself on a free loopback port) gives the in-process run's trajectories.csv byte
 // for byte and its summary.json (wall time and real-time factor aside); uvswarm stops the roscore
 // it started. A second pair (UV marker points, laser scans, kinematic flight) against a roscore of
-// the test's own leaves that roscore running.
+// the test's own leaves that roscore running. The complete system (UV images) gives the same too.
 // OnboardNode: the node alone, fed by hand: each good frame answered once with its tick; frames whose
 // tick or time go back, or whose time is not finite, dropped and counted, and the node goes on; a
-// bad parameter: exit 2 with one line.
+// bad parameter: exit 2 with one line; an unreadable UV image counted, its tick still answered.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -159,6 +160,60 @@ TEST(SilMessages, SensorFrameRoundTripsBitExactly) {
   EXPECT_TRUE(same_bits(g.flight.range.range_m, f.flight.range.range_m));
 }
 
+TEST(SilMessages, AFreshUvImageCrossesAsMono8RowByRowAndAStaleOneStaysHome) {
+  // A 5x3 image inside a buffer 8 bytes to the row: the stride is not sent, the pixels are.
+  std::vector<std::uint8_t> buf(8 * 3);
+  for (std::size_t k = 0; k < buf.size(); ++k) buf[k] = static_cast<std::uint8_t>(7 * k + 1);
+  agent::SensorFrame f;
+  f.uv.resize(2);
+  for (auto& u : f.uv) u.image = {buf.data(), 5, 3, 8};
+  f.uv[0].fresh = true;
+  f.uv[0].t_s = 1.25;
+  f.uv[1].fresh = false;  // This tick's view is last frame's: not sent.
+  ros1::SilFrame m;
+  ros1::to_msg(f, 1, m);
+  EXPECT_EQ(m.uv[0].image.encoding, "mono8");
+  EXPECT_EQ(m.uv[0].image.width, 5u);
+  EXPECT_EQ(m.uv[0].image.height, 3u);
+  EXPECT_EQ(m.uv[0].image.step, 5u);
+  EXPECT_NEAR(m.uv[0].image.header.stamp.toSec(), 1.25, 1e-9);
+  EXPECT_TRUE(m.uv[1].image.data.empty());
+  agent::SensorFrame g;
+  const ros1::SilFrame back = round_trip(m);
+  ros1::from_msg(back, g);
+  ASSERT_EQ(g.uv.size(), 2u);
+  const uvdar::ImageView& v = g.uv[0].image;
+  ASSERT_NE(v.data, nullptr);
+  EXPECT_EQ(v.width_px, 5);
+  EXPECT_EQ(v.height_px, 3);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 5; ++c) EXPECT_EQ(v.at(r, c), f.uv[0].image.at(r, c)) << r << "," << c;
+  EXPECT_EQ(g.uv[1].image.data, nullptr);
+  EXPECT_TRUE(g.uv[1].points.empty());
+}
+
+TEST(SilMessages, AnImageThatCannotBeReadIsNamedAndGivesNoView) {
+  ros1::SilFrame m;
+  m.uv.resize(1);
+  m.uv[0].fresh = true;
+  auto& img = m.uv[0].image;
+  EXPECT_EQ(ros1::image_problem(img), nullptr);  // Empty: nothing to read (the points level).
+  img.width = 4, img.height = 2, img.step = 4, img.encoding = "mono8";
+  img.data.assign(8, 50);
+  EXPECT_EQ(ros1::image_problem(img), nullptr);
+  img.encoding = "rgb8";
+  EXPECT_STREQ(ros1::image_problem(img), "an encoding other than mono8");
+  img.encoding = "mono8";
+  img.step = 3;
+  EXPECT_STREQ(ros1::image_problem(img), "a width, height or step that do not fit");
+  img.step = 4;
+  img.data.assign(7, 50);
+  EXPECT_STREQ(ros1::image_problem(img), "fewer bytes than step x height");
+  agent::SensorFrame f;
+  ros1::from_msg(m, f);
+  EXPECT_EQ(f.uv[0].image.data, nullptr);
+}
+
 TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   agent::Command c;
   c.v_ref_W = odd3(1);
@@ -225,6 +280,11 @@ const std::vector<std::string> kFull{"--set", "perception.neighbors.model=ideal"
 const std::vector<std::string> kPointsLidar{"--set", "perception.neighbors.model=uvdar-points", "--set",
                                             "perception.obstacles.model=lidar", "--set", "flight.model=kinematic"};
 
+// The complete system (the scenario's own levels: UV images rendered by the simulator and decoded
+// in the nodes, laser scans, the full flight stack), past the take-off (about 5.5 s) so that the
+// UAVs flock on what the nodes saw.
+const std::vector<std::string> kComplete{"--set", "duration=7"};
+
 class SilRun : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -282,6 +342,16 @@ TEST_F(SilRun, Open4GivesTheInProcessResultsAndStopsItsRoscore) {
   EXPECT_EQ(launch.find("uav4"), std::string::npos);
   // uvswarm started the roscore (none was reachable) and stopped it.
   EXPECT_FALSE(listening(port_));
+}
+
+TEST_F(SilRun, TheCompleteSystemWithUvImagesGivesTheInProcessResults) {
+  ASSERT_EQ(run("in_process", false, kComplete), 0) << log("in_process");
+  ASSERT_EQ(run("sil", true, kComplete), 0) << log("sil");
+  expect_same("in_process", "sil");
+  const nlohmann::json j = summary_without_timing(tmp_ / "sil");
+  EXPECT_EQ(j["perception"]["neighbors"], "uvdar");
+  EXPECT_GT(j["uvdar"]["frames"].get<long>(), 3 * 4 * 60 * 6);  // 3 cameras x 4 UAVs x 60 fps, 7 s.
+  EXPECT_EQ(j["flight_stack"]["took_off"].get<int>(), 4);
 }
 
 TEST_F(SilRun, PointsAndLidarAgainstARunningRoscoreWhichStaysUp) {
@@ -395,6 +465,56 @@ TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
   EXPECT_NEAR(commands[1].header.stamp.toSec(), 0.13, 1e-9);
   EXPECT_EQ(commands[0].throttle.size(), 0u);  // Kinematic: no motors.
   for (const auto& c : commands) EXPECT_TRUE(std::isfinite(c.v_ref_W.x) && std::isfinite(c.yaw_ref_rad));
+  EXPECT_TRUE(node.running());
+}
+
+TEST_F(OnboardNode, AnUnreadableUvImageIsCountedAsALostFrameAndTheTickIsAnswered) {
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  std::mutex mutex;
+  std::vector<std::uint64_t> ticks;
+  long dropped_images = -1;
+  ros::Publisher pub = nh.advertise<ros1::SilFrame>("/uav3/sensor_frame", 10);
+  ros::Subscriber sub = nh.subscribe<ros1::SilCommand>("/uav3/command", 10, [&](const boost::shared_ptr<const ros1::SilCommand>& c) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ticks.push_back(c->tick);
+  });
+  ros::Subscriber dsub = nh.subscribe<ros1::UInt64>("/uav3/onboard/dropped_images", 5, [&](const boost::shared_ptr<const ros1::UInt64>& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    dropped_images = static_cast<long>(m->data);
+  });
+  ros::param::set("/uav3/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
+  ros::param::set("/uav3/onboard/agent", 3);
+  ros::param::set("/uav3/onboard/set", std::vector<std::string>{"perception.obstacles.model=known", "flight.model=kinematic"});
+  Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav3", "__name:=onboard"}, (tmp_ / "node_uv.log").string());
+  const auto wait = [&](const std::function<bool()>& done) {
+    for (int i = 0; i < 1500 && !done(); ++i) std::this_thread::sleep_for(10ms);
+    return done();
+  };
+  ASSERT_TRUE(wait([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; })) << read_all(tmp_ / "node_uv.log");
+  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped_images == 0; }));
+  std::vector<std::uint8_t> pixels(752 * 480, 20);
+  const auto frame = [&](long tick, const char* encoding, std::size_t bytes) {
+    agent::SensorFrame f;
+    f.t_s = 0.01 * static_cast<double>(tick);
+    f.own.p_W = {1.0, 2.0, 5.0};
+    f.uv.resize(3);
+    for (auto& u : f.uv) u = {true, f.t_s, {pixels.data(), 752, 480, 752}, {}};
+    ros1::SilFrame m;
+    ros1::to_msg(f, tick, m);
+    m.uv[1].image.encoding = encoding;
+    m.uv[1].image.data.resize(bytes);
+    return m;
+  };
+  pub.publish(frame(1, "mono8", pixels.size()));      // Good.
+  pub.publish(frame(2, "bgr8", pixels.size()));       // Another encoding.
+  pub.publish(frame(3, "mono8", pixels.size() - 1));  // A byte short.
+  pub.publish(frame(4, "mono8", pixels.size()));      // Good again.
+  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return ticks.size() == 4 && dropped_images == 2; }))
+      << dropped_images << "\n" << read_all(tmp_ / "node_uv.log");
+  EXPECT_EQ(ticks, (std::vector<std::uint64_t>{1, 2, 3, 4}));
+  EXPECT_NE(read_all(tmp_ / "node_uv.log").find("UV camera 1's image has an encoding other than mono8"), std::string::npos);
   EXPECT_TRUE(node.running());
 }
 
