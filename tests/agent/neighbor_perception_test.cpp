@@ -87,17 +87,21 @@ TEST(NeighborPerception, ThePrintedReadingSubtractsTwiceTheOwnVelocity) {
   expect_near(a.list(0.0).neighbors[0].v_mps, {-2, 0, 0}, 1e-12);  // Track velocity 0 - 2 (1, 0, 0).
 }
 
-TEST(NeighborPerception, FullFlightALandedNeighborIsNoNeighborAfterTheTakeOffWindow) {
-  // We fly at 5 m; a neighbor rests 0.5 m above the ground 4 m away. We started swarming at t = 0.
+TEST(NeighborPerception, FullFlightALowNeighborOnlySeparatesAfterTheTakeOffWindow) {
+  // We fly at 5 m; a neighbor is 0.5 m above the ground 4 m away (landed, or held at the floor). We
+  // started swarming at t = 0.
   Agent a;
   const OwnState own{{0, 0, 5}, {0, 0, 0}, 0.0};
   auto seen = [](double t) { return std::vector<NeighborDetection>{{3, {4, 0, -4.5}, t}}; };
   a.tick(0.0, own, seen(0.0), true);
   a.tick(5.0, own, seen(5.0), true);
-  EXPECT_EQ(a.list(5.0, true).neighbors.size(), 1u) << "within the take-off window: about to climb";
+  ASSERT_EQ(a.list(5.0, true).neighbors.size(), 1u);
+  EXPECT_TRUE(a.list(5.0, true).neighbors[0].flock) << "within the take-off window: about to climb";
   a.tick(10.5, own, seen(10.5), true);
-  EXPECT_TRUE(a.list(10.5, true).neighbors.empty()) << "after it: landed";
-  EXPECT_EQ(a.list(10.5, false).neighbors.size(), 1u) << "the kinematic level has no such rule";
+  ASSERT_EQ(a.list(10.5, true).neighbors.size(), 1u) << "after it: still one not to fly into";
+  EXPECT_FALSE(a.list(10.5, true).neighbors[0].flock) << "but no one to flock with";
+  ASSERT_EQ(a.list(10.5, false).neighbors.size(), 1u);
+  EXPECT_TRUE(a.list(10.5, false).neighbors[0].flock) << "the kinematic level has no such rule";
 }
 
 TEST(NeighborPerception, FullFlightWhileLandingNeighborsCountAtOurHeightAndLandedOnesAreRemembered) {

@@ -224,6 +224,22 @@ TEST(BoidsForce, ThreeNeighborsWithWeightsMeanAndSum) {
   expect_near(boids_force(n, p), Vec3(-6.4, -5.85, 3.6125) / 3.0, kTol);
 }
 
+TEST(BoidsForce, ANeighborThatDoesNotFlockOnlySeparates) {
+  // B out of the flock (a neighbor landed, or held at the floor): its separation stays, its cohesion
+  // and alignment go, and it does not enter kSum's mean.
+  ModelParams p = hand_params();
+  Neighbor b = kB;
+  b.flock = false;
+  const std::vector<Neighbor> n{kA, b};
+  // kMean: (A's (3.1, 0.2, 0) + B's separation -0.75 (0,1,0)) / 2 = (1.55, -0.275, 0).
+  expect_near(boids_force(n, p), {1.55, -0.275, 0}, kTol);
+  // kSum: A's cohesion + alignment alone, (4.1, 0.2, 0), plus both separations (-1, -0.75, 0).
+  p.separation_aggregation = SeparationAggregation::kSum;
+  expect_near(boids_force(n, p), {3.1, -0.55, 0}, kTol);
+  const std::vector<Neighbor> only_b{b};
+  expect_near(boids_force(only_b, p), {0, -0.75, 0}, kTol);
+}
+
 TEST(BoidsForce, NeighborsBeyondTheRadiusAreIgnored) {
   const ModelParams p = hand_params();  // R_n = 16.
   // D at 20 m and E exactly at R_n = 16 m are outside; they must not enter the 1/|N| mean either:

@@ -93,14 +93,13 @@ const NeighborList& NeighborPerception::list(const NeighborListInput& in) {
     const Vec3 p_now_W = p_W + v_track_W * std::min(in.t_s - t_s, coast_s);
     const Vec3 v_W = printed_velocity_ ? Vec3(v_track_W - 2.0 * own.v_W)  // printed eq. (2): v_j - 2 v_i
                                        : v_track_W;
-    // In flight, a neighbor on the ground once the take-off is over (it landed) is no neighbor.
-    // (During the take-off window one still on the ground counts: it is about to climb.)
-    if (in.full_flight && !landing && in.t_s - swarm_start_t_s_ > kTakeoffWindow_s && p_now_W.z() < kGroundedBelow_m &&
-        own.p_W.z() > kGroundedBelow_m)
-      return;
+    // In flight, a neighbor low once the take-off is over (landed, or held at the floor) is no one to
+    // flock with, only one to keep apart from. (During the take-off window it flocks: about to climb.)
+    const bool low = in.full_flight && !landing && in.t_s - swarm_start_t_s_ > kTakeoffWindow_s &&
+                     p_now_W.z() < kGroundedBelow_m && own.p_W.z() > kGroundedBelow_m;
     Vec3 x_H = unrotate_yaw(own.yaw_rad, p_now_W - own.p_W);
     if (landing) x_H.z() = 0.0;
-    list_.neighbors.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W)});
+    list_.neighbors.push_back({x_H, unrotate_yaw(own.yaw_rad, v_W), !low});
     list_.ids.push_back(id);
   };
   for_each_track(std::numeric_limits<double>::infinity(), add_neighbor);

@@ -23,7 +23,7 @@ const swarm::StepOutput& SwarmModelStage::run(const SwarmModelInput& in) {
   Vec3 centroid_H = Vec3::Zero();
   int group = 1;
   for (const swarm::Neighbor& nb : in.neighbors)
-    if (nb.x_m.norm() < params_.neighbor_radius_m) {
+    if (nb.flock && nb.x_m.norm() < params_.neighbor_radius_m) {
       centroid_H += nb.x_m;
       ++group;
     }

@@ -58,17 +58,21 @@ VirtualParticle line_particle(const Vec3& n, std::span<const Vec3> points_m, con
 
 Vec3 boids_force(std::span<const Neighbor> neighbors, const ModelParams& p) {
   Vec3 mean_terms = Vec3::Zero(), separation = Vec3::Zero();
-  int count = 0;
+  int count = 0, flock = 0;
   for (const Neighbor& nb : neighbors) {
     const double d = nb.x_m.norm();
     // A coincident neighbor gives no direction to separate along: skip it (kappa is infinite).
     if (d >= p.neighbor_radius_m || d < kMinDistance_m) continue;
-    mean_terms += p.cohesion_weight * nb.x_m + p.alignment_weight * nb.v_mps / p.rate_hz;
+    if (nb.flock) {
+      mean_terms += p.cohesion_weight * nb.x_m + p.alignment_weight * nb.v_mps / p.rate_hz;
+      ++flock;
+    }
     separation -= p.separation_weight * repulsion(nb.x_m, p.neighbor_radius_m, p.repulsion_profile);
     ++count;
   }
   if (count == 0) return Vec3::Zero();
-  if (p.separation_aggregation == SeparationAggregation::kSum) return mean_terms / count + separation;
+  if (p.separation_aggregation == SeparationAggregation::kSum)
+    return (flock > 0 ? Vec3(mean_terms / flock) : Vec3::Zero()) + separation;
   return (mean_terms + separation) / count;
 }
 
@@ -209,8 +213,8 @@ Vec3 cohesion_against_circulation(std::span<const Neighbor> neighbors, std::span
   for (const Neighbor& nb : neighbors) {
     const double d = nb.x_m.norm();
     if (d >= p.neighbor_radius_m || d < kMinDistance_m) continue;
-    cohesion += p.cohesion_weight * nb.x_m;
-    ++count;
+    if (nb.flock) cohesion += p.cohesion_weight * nb.x_m;
+    if (nb.flock || p.separation_aggregation != SeparationAggregation::kSum) ++count;
   }
   if (count == 0) return Vec3::Zero();
   const double back = (cohesion / count).dot(along);

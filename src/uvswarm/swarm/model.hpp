@@ -25,6 +25,7 @@ Vec3 repulsion(const Vec3& x, double r_m, RepulsionProfile profile);
 struct Neighbor {
   Vec3 x_m;    ///< x_ij: position of j relative to i, in H_i, m.
   Vec3 v_mps;  ///< v_ij: velocity term of eq. (3), in H_i, m/s (see `neighbor_velocity`).
+  bool flock = true;  ///< In cohesion and alignment too (false: in the separation only).
 };
 
 /// A virtual swarm particle standing for an obstacle (eqs. (10)-(13)).
