@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "sil_convert.hpp"
 #include "uvswarm/agent/onboard.hpp"
@@ -125,18 +126,8 @@ class OnboardNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "uvswarm_onboard_node");
-  ros::NodeHandle nh;
-  ros::NodeHandle pnh("~");
-  try {
+  return uvswarm::ros1::node_main(argc, argv, "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     OnboardNode node(nh, pnh, resolve_config(pnh));
     ros::spin();
-  } catch (const world::InputError& e) {
-    std::fprintf(stderr, "uvswarm_onboard_node: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvswarm_onboard_node: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

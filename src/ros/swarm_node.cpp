@@ -31,6 +31,7 @@
 #include <utility>
 #include <vector>
 
+#include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "swarm_markers.hpp"
 #include "uvswarm/agent/onboard.hpp"
@@ -298,18 +299,8 @@ class SwarmNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "uvswarm_swarm_node");
-  ros::NodeHandle nh;
-  ros::NodeHandle pnh("~");
-  try {
+  return uvswarm::ros1::node_main(argc, argv, "uvswarm_swarm_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     SwarmNode node(nh, pnh, read_config(pnh));
     ros::spin();
-  } catch (const world::InputError& e) {
-    std::fprintf(stderr, "uvswarm_swarm_node: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvswarm_swarm_node: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

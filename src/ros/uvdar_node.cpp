@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "uvswarm/uvdar/camera_model.hpp"
 #include "uvswarm/uvdar/camera_rig.hpp"
@@ -268,19 +269,9 @@ class UvdarNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "uvswarm_uvdar_node");
-  ros::NodeHandle nh;
-  ros::NodeHandle pnh("~");
-  try {
+  return uvswarm::ros1::node_main(argc, argv, "uvswarm_uvdar_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     const NodeConfig config = read_config(pnh);
     UvdarNode node(nh, pnh, config);
     ros::spin();
-  } catch (const world::InputError& e) {
-    std::fprintf(stderr, "uvswarm_uvdar_node: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvswarm_uvdar_node: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  });
 }

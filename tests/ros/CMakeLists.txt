@@ -65,3 +65,15 @@ target_compile_definitions(test_ros_bag PRIVATE
   UVSWARM_CLI="$<TARGET_FILE:uvswarm>")
 add_dependencies(test_ros_bag uvswarm)
 gtest_discover_tests(test_ros_bag WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The nodes' shared main (src/ros/node_main.hpp): each node started before any roscore.
+add_executable(test_ros_node_main node_main_test.cpp)
+target_link_libraries(test_ros_node_main PRIVATE uvswarm_ros_deps uvswarm_ros_child GTest::gtest GTest::gtest_main)
+target_include_directories(test_ros_node_main PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+target_compile_definitions(test_ros_node_main PRIVATE
+  UVSWARM_ROSCORE="${UVSWARM_ROSCORE}"
+  UVSWARM_SWARM_NODE="$<TARGET_FILE:uvswarm_swarm_node>"
+  UVSWARM_ONBOARD_NODE="$<TARGET_FILE:uvswarm_onboard_node>"
+  UVSWARM_UVDAR_NODE="$<TARGET_FILE:uvswarm_uvdar_node>")
+add_dependencies(test_ros_node_main uvswarm_swarm_node uvswarm_onboard_node uvswarm_uvdar_node)
+gtest_discover_tests(test_ros_node_main WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
