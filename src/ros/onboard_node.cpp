@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "inline_queue.hpp"
 #include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "sil_convert.hpp"
@@ -68,9 +69,12 @@ class OnboardNode {
     publish(dropped_pub_, dropped_);
     publish(dropped_images_pub_, dropped_images_);
     // No Nagle: one small message each way per tick.
-    frame_sub_ = nh.subscribe<ros1::SilFrame>(
-        "sensor_frame", 10, [this](const boost::shared_ptr<const ros1::SilFrame>& m) { on_frame(*m); },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    // The frame is handled in the thread that read it (one thread switch less per tick).
+    ros::SubscribeOptions so;
+    so.init<ros1::SilFrame>("sensor_frame", 10, [this](const boost::shared_ptr<const ros1::SilFrame>& m) { on_frame(*m); });
+    so.transport_hints = ros::TransportHints().tcpNoDelay();
+    so.callback_queue = &inline_queue_;
+    frame_sub_ = nh.subscribe(so);
   }
 
  private:
@@ -113,6 +117,7 @@ class OnboardNode {
     pub.publish(msg);
   }
 
+  ros1::InlineCallbackQueue inline_queue_;  // Before frame_sub_: outlives it.
   agent::Onboard onboard_;
   agent::SensorFrame frame_;  // Kept between frames: its containers keep their capacity.
   ros1::SilCommand command_;

@@ -3,7 +3,6 @@
 // tick waits for every UAV's command of that tick (lockstep), so the run is the in-process run.
 #include "sil_ros1.hpp"
 
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
 
@@ -18,13 +17,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "child_process.hpp"
+#include "inline_queue.hpp"
 #include "ros_messages.hpp"
 #include "sil_convert.hpp"
 
@@ -154,7 +156,6 @@ class Link final : public Ros1Link {
       }
     }
     nh_ = std::make_unique<ros::NodeHandle>();
-    nh_->setCallbackQueue(&queue_);
     ros::param::set("/use_sim_time", true);
     clock_pub_ = nh_->advertise<Clock>("/clock", 10);
     frames_.resize(static_cast<std::size_t>(n_));
@@ -167,9 +168,13 @@ class Link final : public Ros1Link {
       ros::param::set(ns + "/onboard/seed", seed_text(o));
       ros::param::set(ns + "/onboard/set", o.sets);
       frame_pubs_.push_back(nh_->advertise<ros1::SilFrame>(ns + "/sensor_frame", 10));
-      command_subs_.push_back(nh_->subscribe<ros1::SilCommand>(
-          ns + "/command", 10, [this, i](const boost::shared_ptr<const ros1::SilCommand>& c) { on_command(i, *c); },
-          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+      // Each command is taken in the thread that read it (one thread switch less per tick).
+      ros::SubscribeOptions so;
+      so.init<ros1::SilCommand>(ns + "/command", 10,
+                                [this, i](const boost::shared_ptr<const ros1::SilCommand>& c) { on_command(i, *c); });
+      so.transport_hints = ros::TransportHints().tcpNoDelay();
+      so.callback_queue = &inline_queue_;
+      command_subs_.push_back(nh_->subscribe(so));
     }
     for (int i = 0; o.start_nodes && i < n_; ++i)
       nodes_.push_back(std::make_unique<Child>(
@@ -188,7 +193,7 @@ class Link final : public Ros1Link {
       if (steady::now() > end)
         throw std::runtime_error("the onboard nodes did not connect within " + std::to_string(static_cast<int>(o.connect_timeout_s)) +
                                  " s" + (o.start_nodes ? " (logs: " + logs + ")" : std::string(" (started elsewhere: sil.launch)")));
-      queue_.callAvailable(ros::WallDuration(0.02));
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
 
@@ -205,46 +210,58 @@ class Link final : public Ros1Link {
   void exchange(long tick, const std::vector<agent::SensorFrame>& frames, std::vector<agent::Command>& commands,
                 std::vector<sim::AgentStatus>& status) override {
     const auto t0 = steady::now();
-    tick_ = tick;
-    commands_ = &commands;
-    status_ = &status;
-    Clock clock;
-    clock.clock = ros1::stamp_of(frames.front().t_s);
-    clock_pub_.publish(clock);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      tick_ = tick;
+      commands_ = &commands;
+      status_ = &status;
+      answers_ = 0;
+    }
     for (int i = 0; i < n_; ++i) {
       const auto k = static_cast<std::size_t>(i);
       ros1::to_msg(frames[k], tick, frames_[k]);
       bytes_ += ros::serialization::serializationLength(frames_[k]);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);  // The answer may come before publish returns.
+        published_[k] = steady::now();
+      }
       frame_pubs_[k].publish(frames_[k]);
-      published_[k] = steady::now();
     }
     const auto t1 = steady::now();
-    auto last_progress = t1;
-    int done = 0;
-    for (;;) {
-      done = 0;
-      for (long a : answered_) done += a == tick;
-      if (done == n_) break;
-      const int before = done;
-      queue_.callAvailable(ros::WallDuration(0.1));
-      if (error_) throw std::runtime_error(*error_);
-      int after = 0;
-      for (long a : answered_) after += a == tick;
-      if (after > before) last_progress = steady::now();
-      else if (std::chrono::duration<double>(steady::now() - last_progress).count() > timeout_s_) {
-        for (int i = 0; i < n_; ++i)
-          if (answered_[static_cast<std::size_t>(i)] != tick)
-            throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node did not answer tick " + std::to_string(tick) +
-                                     (nodes_.empty() ? std::string() : " (log: " + nodes_[static_cast<std::size_t>(i)]->log_tail() + ")"));
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      auto last_progress = t1;
+      int before = answers_;
+      while (answers_ < n_ && !error_) {
+        if (answered_cv_.wait_for(lock, std::chrono::milliseconds(100)) == std::cv_status::no_timeout) continue;
+        // 100 ms without the last answer: the nodes, Ctrl-C, the timeout.
+        if (answers_ > before) {
+          before = answers_;
+          last_progress = steady::now();
+        } else if (std::chrono::duration<double>(steady::now() - last_progress).count() > timeout_s_) {
+          for (int i = 0; i < n_; ++i)
+            if (answered_[static_cast<std::size_t>(i)] != tick)
+              throw std::runtime_error("uav" + std::to_string(i) + "'s onboard node did not answer tick " + std::to_string(tick) +
+                                       (nodes_.empty() ? std::string() : " (log: " + nodes_[static_cast<std::size_t>(i)]->log_tail() + ")"));
+        }
+        lock.unlock();
+        check_nodes();
+        if (poll_) poll_();
+        if (!ros::ok()) throw std::runtime_error("ROS shut down");
+        lock.lock();
       }
-      check_nodes();
-      if (poll_) poll_();
-      if (!ros::ok()) throw std::runtime_error("ROS shut down");
+      if (error_) throw std::runtime_error(*error_);
     }
+    // The tick's time once its exchange is done: the nodes take it in while the simulator steps the
+    // world, not ahead of their frames.
+    Clock clock;
+    clock.clock = ros1::stamp_of(frames.front().t_s);
+    clock_pub_.publish(clock);
     const auto t2 = steady::now();
     send_s_ += std::chrono::duration<double>(t1 - t0).count();
     wait_s_ += std::chrono::duration<double>(t2 - t1).count();
     ++ticks_;
+    if (poll_) poll_();
   }
 
   std::string timing() const override {
@@ -264,14 +281,19 @@ class Link final : public Ros1Link {
   }
 
  private:
+  // In roscpp's poll thread (inline_queue_), while exchange waits.
   void on_command(int i, const ros1::SilCommand& c) {
-    if (static_cast<long>(c.tick) != tick_) return;  // Not this tick's (a stale or repeated answer): ignored.
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Not this tick's, or this UAV's second answer to it: ignored.
+    if (static_cast<long>(c.tick) != tick_ || answered_[static_cast<std::size_t>(i)] == tick_) return;
     if (c.throttle.size() > static_cast<std::size_t>(flight::kMaxMotors)) {
       error_ = "uav" + std::to_string(i) + "'s command has " + std::to_string(c.throttle.size()) + " motors";
+      answered_cv_.notify_one();
       return;
     }
     ros1::from_msg(c, (*commands_)[static_cast<std::size_t>(i)], (*status_)[static_cast<std::size_t>(i)]);
     answered_[static_cast<std::size_t>(i)] = tick_;
+    if (++answers_ == n_) answered_cv_.notify_one();
     latency_.add(std::chrono::duration<double>(steady::now() - published_[static_cast<std::size_t>(i)]).count());
     node_convert_s_ += c.node_convert_s;
     node_step_s_ += c.node_step_s;
@@ -289,7 +311,11 @@ class Link final : public Ros1Link {
   std::function<void()> poll_;
   std::unique_ptr<Child> roscore_;
   std::vector<std::unique_ptr<Child>> nodes_;
-  ros::CallbackQueue queue_;  // Ours alone, spun only while waiting: no other thread touches the results.
+  ros1::InlineCallbackQueue inline_queue_;  // Outlives the subscriptions (declared before them).
+  // What on_command (roscpp's poll thread) and exchange share.
+  std::mutex mutex_;
+  std::condition_variable answered_cv_;
+  int answers_ = 0;                          // This tick's answers so far.
   std::unique_ptr<ros::NodeHandle> nh_;
   ros::Publisher clock_pub_;
   std::vector<ros::Publisher> frame_pubs_;
