@@ -11,7 +11,8 @@
 // depends on the wall clock (the command carries the node's wall times only as diagnostics). The
 // agent's configuration is resolved exactly as the simulator does (sim::agent_config) from
 // ~scenario (a scenario file), ~agent (its index), ~seed (a string: a 64-bit seed; empty: the
-// file's) and ~set (a list of "key=value" overrides, as `--set`).
+// file's), the scenario keys of the sections dt, swarm, perception and flight as parameters of their
+// own (~swarm/model/max_speed) and ~set (a list of "key=value" overrides, as `--set`, applied last).
 #include <ros/ros.h>
 
 #include <chrono>
@@ -25,6 +26,7 @@
 #include "inline_queue.hpp"
 #include "node_main.hpp"
 #include "ros_messages.hpp"
+#include "scenario_params.hpp"
 #include "sil_convert.hpp"
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -36,6 +38,10 @@ namespace {
 using namespace uvswarm;
 using Clock = std::chrono::steady_clock;
 
+// The scenario's sections an onboard node takes from its private parameters (the world is the
+// simulator's, or the real one).
+constexpr const char* kScenarioSections[] = {"dt", "swarm", "perception", "flight"};
+
 agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
   std::string path, seed_text;
   int index = -1;
@@ -44,6 +50,9 @@ agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
   if (!pnh.getParam("agent", index)) throw world::InputError("~agent: the agent's index is required");
   pnh.getParam("seed", seed_text);
   if (pnh.hasParam("set") && !pnh.getParam("set", sets)) throw world::InputError("~set: expected a list of strings");
+  // The scenario keys as parameters of their own (~swarm/model/max_speed), before ~set's overrides.
+  std::vector<std::string> keyed = ros1::scenario_sets(pnh, kScenarioSections);
+  sets.insert(sets.begin(), keyed.begin(), keyed.end());
   std::optional<std::uint64_t> seed;
   if (!seed_text.empty()) {
     std::size_t used = 0;
@@ -54,7 +63,12 @@ agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
     }
     if (used != seed_text.size()) throw world::InputError("~seed: " + seed_text + ": not an unsigned integer");
   }
-  const sim::Scenario sc = sim::load_scenario(path, sets, seed);
+  sim::Scenario sc;
+  try {
+    sc = sim::load_scenario(path, sets, seed);
+  } catch (const world::InputError& e) {
+    throw ros1::as_parameter_error(e);
+  }
   if (index < 0 || index >= sc.swarm.count)
     throw world::InputError("~agent: " + std::to_string(index) + ": the scenario has " + std::to_string(sc.swarm.count) + " UAVs");
   return sim::agent_config(sc, index);

@@ -33,6 +33,7 @@
 
 #include "node_main.hpp"
 #include "ros_messages.hpp"
+#include "scenario_params.hpp"
 #include "swarm_markers.hpp"
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -51,49 +52,6 @@ constexpr const char* kScenarioSections[] = {"dt", "swarm", "perception"};
 const std::vector<std::pair<std::string, std::string>> kLevels = {
     {"perception.neighbors.model", "ideal"}, {"perception.obstacles.model", "lidar"}, {"flight.model", "kinematic"}};
 
-// A scenario key as a parameter name: swarm.model.max_speed -> swarm/model/max_speed.
-std::string slashed(std::string key) {
-  for (char& c : key) c = c == '.' ? '/' : c;
-  return key;
-}
-
-// The loader's error about an override ("--set k=v: ...") as one about the parameter ("~k (v): ...").
-world::InputError as_parameter_error(const world::InputError& e) {
-  const std::string m = e.what(), set = "--set ";
-  const auto eq = m.find('='), colon = m.find(": ");
-  if (m.rfind(set, 0) != 0 || eq == std::string::npos || colon == std::string::npos || eq > colon) return e;
-  return world::InputError("~" + slashed(m.substr(set.size(), eq - set.size())) + " (" + m.substr(eq + 1, colon - eq - 1) + ")" +
-                           m.substr(colon));
-}
-
-// A parameter's value as YAML text (what `--set key=value` takes).
-std::string yaml_of(XmlRpc::XmlRpcValue& v, const std::string& key) {
-  switch (v.getType()) {
-    case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v) ? "true" : "false";
-    case XmlRpc::XmlRpcValue::TypeInt: return std::to_string(static_cast<int>(v));
-    case XmlRpc::XmlRpcValue::TypeDouble: {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(v));
-      return buf;
-    }
-    case XmlRpc::XmlRpcValue::TypeString: return static_cast<std::string>(v);
-    case XmlRpc::XmlRpcValue::TypeArray: {
-      std::string s = "[";
-      for (int i = 0; i < v.size(); ++i) s += (i ? ", " : "") + yaml_of(v[i], key);
-      return s + "]";
-    }
-    default: throw world::InputError("~" + key + ": expected a number, a bool, a string or a list");
-  }
-}
-
-// A parameter subtree as "dotted.key=value" overrides.
-void flatten(const std::string& key, XmlRpc::XmlRpcValue& v, std::vector<std::string>& sets) {
-  if (v.getType() == XmlRpc::XmlRpcValue::TypeStruct) {
-    for (auto& [name, child] : v) flatten(key + "." + name, child, sets);
-    return;
-  }
-  sets.push_back(key + "=" + yaml_of(v, slashed(key)));
-}
 
 struct NodeConfig {
   agent::AgentConfig agent;      // The onboard stages' configuration (kinematic level, lidar).
@@ -109,15 +67,11 @@ NodeConfig read_config(const ros::NodeHandle& pnh) {
   pnh.getParam("agent", index);
   pnh.getParam("frame_id", c.frame_id);
   pnh.getParam("twist_in_child_frame", c.twist_in_child_frame);
-  std::vector<std::string> sets;
-  for (const char* section : kScenarioSections) {
-    XmlRpc::XmlRpcValue v;
-    if (pnh.getParam(section, v)) flatten(section, v, sets);
-  }
+  std::vector<std::string> sets = ros1::scenario_sets(pnh, kScenarioSections);
   for (const auto& [key, level] : kLevels)
     for (const std::string& s : sets)
       if (s.rfind(key + "=", 0) == 0 && s != key + "=" + level)
-        throw world::InputError("~" + slashed(key) + ": the swarm node runs " + key + "=" + level + " (its inputs are tracks, a laser scan and odometry)");
+        throw world::InputError("~" + ros1::slashed(key) + ": the swarm node runs " + key + "=" + level + " (its inputs are tracks, a laser scan and odometry)");
   for (const auto& [key, level] : kLevels) sets.push_back(key + "=" + level);
   sim::Scenario sc;
   try {
@@ -131,7 +85,7 @@ NodeConfig read_config(const ros::NodeHandle& pnh) {
       sc = sim::load_scenario(root, source);
     }
   } catch (const world::InputError& e) {
-    throw as_parameter_error(e);
+    throw ros1::as_parameter_error(e);
   }
   if (index < 0 || index >= sc.swarm.count)
     throw world::InputError("~agent: " + std::to_string(index) + ": the scenario has " + std::to_string(sc.swarm.count) + " UAVs");

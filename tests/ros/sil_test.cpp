@@ -9,7 +9,8 @@
 // the test's own leaves that roscore running. The complete system (UV images) gives the same too.
 // OnboardNode: the node alone, fed by hand: each good frame answered once with its tick; frames whose
 // tick or time go back, or whose time is not finite, dropped and counted, and the node goes on; a
-// bad parameter: exit 2 with one line; an unreadable UV image counted, its tick still answered.
+// bad parameter (also a scenario key as a parameter): exit 2 with one line; an unreadable UV image
+// counted, its tick still answered.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -426,8 +427,8 @@ TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
   ros::param::set("/uav2/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
   ros::param::set("/uav2/onboard/agent", 2);
   ros::param::set("/uav2/onboard/seed", std::string("1"));
-  ros::param::set("/uav2/onboard/set", std::vector<std::string>{"perception.neighbors.model=ideal", "perception.obstacles.model=known",
-                                                                 "flight.model=kinematic"});
+  ros::param::set("/uav2/onboard/set", std::vector<std::string>{"perception.neighbors.model=ideal", "perception.obstacles.model=known"});
+  ros::param::set("/uav2/onboard/flight/model", std::string("kinematic"));  // A scenario key as a parameter.
   Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav2", "__name:=onboard"}, (tmp_ / "node.log").string());
   const auto wait = [&](const std::function<bool()>& done) {
     for (int i = 0; i < 1500 && !done(); ++i) std::this_thread::sleep_for(10ms);
@@ -463,7 +464,7 @@ TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
   EXPECT_EQ(commands[0].tick, 10u);
   EXPECT_EQ(commands[1].tick, 13u);
   EXPECT_NEAR(commands[1].header.stamp.toSec(), 0.13, 1e-9);
-  EXPECT_EQ(commands[0].throttle.size(), 0u);  // Kinematic: no motors.
+  EXPECT_EQ(commands[0].throttle.size(), 0u);  // Kinematic (~flight/model): no motors.
   for (const auto& c : commands) EXPECT_TRUE(std::isfinite(c.v_ref_W.x) && std::isfinite(c.yaw_ref_rad));
   EXPECT_TRUE(node.running());
 }
@@ -525,6 +526,16 @@ TEST_F(OnboardNode, ABadParameterIsOneLineAndExit2) {
   EXPECT_EQ(node.wait(std::chrono::seconds(30)), 2);
   const std::string log = read_all(tmp_ / "bad.log");
   EXPECT_NE(log.find("uvswarm_onboard_node: ~agent: 7: the scenario has 4 UAVs"), std::string::npos) << log;
+  // A scenario key as a parameter, with a bad value: named as the parameter.
+  ros::param::set("/uav6/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
+  ros::param::set("/uav6/onboard/agent", 1);
+  ros::param::set("/uav6/onboard/swarm/model/max_speed", -1.0);
+  Child keyed({UVSWARM_ONBOARD_NODE, "__ns:=/uav6", "__name:=onboard"}, (tmp_ / "bad_key.log").string());
+  EXPECT_EQ(keyed.wait(std::chrono::seconds(30)), 2);
+  const std::string key_log = read_all(tmp_ / "bad_key.log");
+  EXPECT_NE(key_log.find("uvswarm_onboard_node: ~swarm/model/max_speed (-1): 'swarm.model.max_speed' must be > 0, got -1"),
+            std::string::npos)
+      << key_log;
 }
 
 }  // namespace
