@@ -186,11 +186,12 @@ flight: {model: full}
   }
 }
 
-TEST(Simulator, ALandedNeighborIsNoNeighborOfAUavStillFlying) {
+TEST(Simulator, ALandedNeighborOnlySeparatesAUavStillFlying) {
   // UAV 0 starts at the goal and lands there first; UAV 1 comes from 25 m away. While UAV 1 flies
-  // near the landed UAV 0, its model must not count it (its cohesion would pull UAV 1 toward the
-  // ground, held up by the altitude floor, wherever UAV 1's goal is); once UAV 1 lands itself, UAV 0
-  // counts again (at UAV 1's height, so that it touches down beside it).
+  // near the landed UAV 0, its model must not flock with it (its cohesion would pull UAV 1 toward the
+  // ground, held up by the altitude floor, wherever UAV 1's goal is) but keeps it for the separation;
+  // once UAV 1 lands itself, UAV 0 counts in full again (at UAV 1's height, so that it touches down
+  // beside it).
   const char* two_uavs = R"(
 name: late
 duration: 60
@@ -204,22 +205,26 @@ flight: {model: full}
 )";
   const Scenario s = load_scenario(write_scenario("late", two_uavs), {});
   Simulator sim(s, 1);
-  int near_while_landed = 0, counted_while_landing = 0;
+  int near_while_landed = 0, listed_while_flying = 0, counted_while_landing = 0;
   while (sim.state().t_s < s.duration_s) {
     sim.step();
     const auto* a = sim.onboard(0).flight_stack();
     const auto* b = sim.onboard(1).flight_stack();
     if (a->phase() != agent::FlightPhase::kLanded) continue;
     const auto& ids = sim.onboard(1).model_neighbor_ids();
-    const bool counted = std::find(ids.begin(), ids.end(), 0) != ids.end();
+    const auto at = std::find(ids.begin(), ids.end(), 0);
+    const bool listed = at != ids.end();
+    const bool flocks = listed && sim.onboard(1).model_neighbors()[static_cast<std::size_t>(at - ids.begin())].flock;
     const double apart_m = (sim.state().p_W[1] - sim.state().p_W[0]).head<2>().norm();
     if (b->phase() == agent::FlightPhase::kSwarm && apart_m < s.swarm.agent.model.neighbor_radius_m) {
       ++near_while_landed;
-      EXPECT_FALSE(counted) << "t " << sim.state().t_s;
+      EXPECT_FALSE(flocks) << "t " << sim.state().t_s;
+      listed_while_flying += listed;
     }
-    if (b->landing() && counted) ++counted_while_landing;
+    if (b->landing() && flocks) ++counted_while_landing;
   }
   EXPECT_GT(near_while_landed, 50) << "UAV 1 must fly near the landed UAV 0 for the check to mean anything";
+  EXPECT_GT(listed_while_flying, 0);  // Something not to fly into.
   EXPECT_GT(counted_while_landing, 0);
   EXPECT_EQ(sim.onboard(1).flight_stack()->phase(), agent::FlightPhase::kLanded);
 }
