@@ -43,7 +43,8 @@ TEST(GroundContact, TheDefaultFloorHoldsAUavSentAtTheGroundAMetreUp) {
 }
 
 TEST(GroundContact, WithoutTheFloorTheDescentToTheGroundCountsOnce) {
-  Simulator sim(goal_on_the_ground({"swarm.min_altitude=0"}), 1);
+  const Scenario s = goal_on_the_ground({"swarm.min_altitude=0"});
+  Simulator sim(s, 1);
   LowestWatch watch;
   const RunSummary r = sim.run(&watch);
   EXPECT_LE(watch.lowest_m, 0.0);
@@ -73,14 +74,16 @@ struct TouchDownWatch : RunObserver {
 };
 
 TEST(GroundContact, TakeOffAndLandingAreNoContact) {
-  Simulator sim(hop(60.0), 1);
+  const Scenario s = hop(60.0);
+  Simulator sim(s, 1);
   TouchDownWatch watch;
   const RunSummary r = sim.run(&watch);
   ASSERT_EQ(r.flight.landed, 1);
   ASSERT_GT(watch.touch_down_s, 0.0);
   EXPECT_EQ(r.collisions_uav_ground, 0);
   // A run that ends on the touch-down, before the landing is confirmed, has none either.
-  Simulator cut(hop(watch.touch_down_s + 0.2), 1);
+  const Scenario s_cut = hop(watch.touch_down_s + 0.2);
+  Simulator cut(s_cut, 1);
   const RunSummary rc = cut.run();
   ASSERT_EQ(rc.flight.landed, 0) << "the check means nothing once the landing is confirmed";
   EXPECT_EQ(rc.collisions_uav_ground, 0);

@@ -138,6 +138,8 @@ class Simulator {
   /// too), the agents are stepped through it instead of in process; `onboard(i)` then holds
   /// agent i unstepped, and observers get no on_sample.
   Simulator(const Scenario& scenario, int threads, AgentLink* link = nullptr);
+  /// A temporary scenario would not outlive it: refused at compile time.
+  Simulator(Scenario&& scenario, int threads, AgentLink* link = nullptr) = delete;
 
   /// Runs the whole scenario.
   RunSummary run(RunObserver* observer = nullptr);
