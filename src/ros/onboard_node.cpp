@@ -82,8 +82,8 @@ class OnboardNode {
     dropped_images_pub_ = pnh.advertise<ros1::UInt64>("dropped_images", 1, /*latch=*/true);
     publish(dropped_pub_, dropped_);
     publish(dropped_images_pub_, dropped_images_);
-    // No Nagle: one small message each way per tick.
-    // The frame is handled in the thread that read it (one thread switch less per tick).
+    // No Nagle (one message each way per tick), and the frame handled in the thread that read it
+    // (one thread switch less per tick).
     ros::SubscribeOptions so;
     so.init<ros1::SilFrame>("sensor_frame", 10, [this](const boost::shared_ptr<const ros1::SilFrame>& m) { on_frame(*m); });
     so.transport_hints = ros::TransportHints().tcpNoDelay();

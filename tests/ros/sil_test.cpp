@@ -41,6 +41,7 @@ namespace {
 using uvswarm::ros1::test::free_loopback_port;
 using uvswarm::ros1::test::listening;
 using uvswarm::ros1::test::read_all;
+using uvswarm::ros1::test::wait_for;
 
 using namespace uvswarm;
 using namespace std::chrono_literals;
@@ -408,38 +409,51 @@ std::string OnboardNode::uri_;
 Child* OnboardNode::roscore_ = nullptr;
 bool OnboardNode::master_up_ = false;
 
+// One node's topics as the test sees them: its frames out, its commands and one latched counter
+// (under the node's private namespace) in.
+struct NodeTopics {
+  NodeTopics(ros::NodeHandle& nh, const std::string& ns, const std::string& counter_name) {
+    frames = nh.advertise<ros1::SilFrame>(ns + "/sensor_frame", 10);
+    commands_sub = nh.subscribe<ros1::SilCommand>(ns + "/command", 10, [this](const boost::shared_ptr<const ros1::SilCommand>& c) {
+      std::lock_guard<std::mutex> lock(mutex);
+      commands_.push_back(*c);
+    });
+    counter_sub = nh.subscribe<ros1::UInt64>(ns + "/onboard/" + counter_name, 5, [this](const boost::shared_ptr<const ros1::UInt64>& m) {
+      std::lock_guard<std::mutex> lock(mutex);
+      counter_ = static_cast<long>(m->data);
+    });
+  }
+  bool connected() const { return frames.getNumSubscribers() > 0 && commands_sub.getNumPublishers() > 0; }
+  std::vector<ros1::SilCommand> commands() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return commands_;
+  }
+  long counter() {  // -1 until the first value.
+    std::lock_guard<std::mutex> lock(mutex);
+    return counter_;
+  }
+
+  ros::Publisher frames;
+  ros::Subscriber commands_sub, counter_sub;
+  std::mutex mutex;
+  std::vector<ros1::SilCommand> commands_;
+  long counter_ = -1;
+};
+
 TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
   ros::NodeHandle nh;
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::mutex mutex;
-  std::vector<ros1::SilCommand> commands;
-  long dropped = -1;
-  ros::Publisher pub = nh.advertise<ros1::SilFrame>("/uav2/sensor_frame", 10);
-  ros::Subscriber sub = nh.subscribe<ros1::SilCommand>("/uav2/command", 10, [&](const boost::shared_ptr<const ros1::SilCommand>& c) {
-    std::lock_guard<std::mutex> lock(mutex);
-    commands.push_back(*c);
-  });
-  ros::Subscriber dsub = nh.subscribe<ros1::UInt64>("/uav2/onboard/dropped_frames", 5, [&](const boost::shared_ptr<const ros1::UInt64>& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    dropped = static_cast<long>(m->data);
-  });
+  NodeTopics topics(nh, "/uav2", "dropped_frames");
   ros::param::set("/uav2/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
   ros::param::set("/uav2/onboard/agent", 2);
   ros::param::set("/uav2/onboard/seed", std::string("1"));
   ros::param::set("/uav2/onboard/set", std::vector<std::string>{"perception.neighbors.model=ideal", "perception.obstacles.model=known"});
   ros::param::set("/uav2/onboard/flight/model", std::string("kinematic"));  // A scenario key as a parameter.
   Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav2", "__name:=onboard"}, (tmp_ / "node.log").string());
-  const auto wait = [&](const std::function<bool()>& done) {
-    for (int i = 0; i < 1500 && !done(); ++i) std::this_thread::sleep_for(10ms);
-    return done();
-  };
-  ASSERT_TRUE(wait([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; })) << read_all(tmp_ / "node.log");
-  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped == 0; }));
-  const auto count = [&] {
-    std::lock_guard<std::mutex> lock(mutex);
-    return commands.size();
-  };
+  ASSERT_TRUE(wait_for([&] { return topics.connected(); }, 15s)) << read_all(tmp_ / "node.log");
+  ASSERT_TRUE(wait_for([&] { return topics.counter() == 0; }, 15s));
+  const auto count = [&] { return topics.commands().size(); };
   const auto frame = [](long tick, double t_s) {
     agent::SensorFrame f;
     f.t_s = t_s;
@@ -450,16 +464,16 @@ TEST_F(OnboardNode, AnswersEachGoodFrameOnceAndDropsAndCountsBadOnes) {
     ros1::to_msg(f, tick, m);
     return m;
   };
-  pub.publish(frame(10, 0.10));
-  ASSERT_TRUE(wait([&] { return count() == 1; }));
-  pub.publish(frame(9, 0.11));                                        // A tick that goes back.
-  pub.publish(frame(11, 0.05));                                       // A time that goes back.
-  pub.publish(frame(12, std::numeric_limits<double>::quiet_NaN()));  // A time that is not a number.
-  pub.publish(frame(13, 0.13));                                       // Good again.
-  ASSERT_TRUE(wait([&] { return count() == 2; }));
-  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped == 3; })) << dropped;
+  topics.frames.publish(frame(10, 0.10));
+  ASSERT_TRUE(wait_for([&] { return count() == 1; }, 15s));
+  topics.frames.publish(frame(9, 0.11));                                        // A tick that goes back.
+  topics.frames.publish(frame(11, 0.05));                                       // A time that goes back.
+  topics.frames.publish(frame(12, std::numeric_limits<double>::quiet_NaN()));  // A time that is not a number.
+  topics.frames.publish(frame(13, 0.13));                                       // Good again.
+  ASSERT_TRUE(wait_for([&] { return count() == 2; }, 15s));
+  ASSERT_TRUE(wait_for([&] { return topics.counter() == 3; }, 15s)) << topics.counter();
   std::this_thread::sleep_for(200ms);  // Nothing else comes.
-  std::lock_guard<std::mutex> lock(mutex);
+  const std::vector<ros1::SilCommand> commands = topics.commands();
   ASSERT_EQ(commands.size(), 2u);
   EXPECT_EQ(commands[0].tick, 10u);
   EXPECT_EQ(commands[1].tick, 13u);
@@ -473,28 +487,13 @@ TEST_F(OnboardNode, AnUnreadableUvImageIsCountedAsALostFrameAndTheTickIsAnswered
   ros::NodeHandle nh;
   ros::AsyncSpinner spinner(1);
   spinner.start();
-  std::mutex mutex;
-  std::vector<std::uint64_t> ticks;
-  long dropped_images = -1;
-  ros::Publisher pub = nh.advertise<ros1::SilFrame>("/uav3/sensor_frame", 10);
-  ros::Subscriber sub = nh.subscribe<ros1::SilCommand>("/uav3/command", 10, [&](const boost::shared_ptr<const ros1::SilCommand>& c) {
-    std::lock_guard<std::mutex> lock(mutex);
-    ticks.push_back(c->tick);
-  });
-  ros::Subscriber dsub = nh.subscribe<ros1::UInt64>("/uav3/onboard/dropped_images", 5, [&](const boost::shared_ptr<const ros1::UInt64>& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    dropped_images = static_cast<long>(m->data);
-  });
+  NodeTopics topics(nh, "/uav3", "dropped_images");
   ros::param::set("/uav3/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
   ros::param::set("/uav3/onboard/agent", 3);
   ros::param::set("/uav3/onboard/set", std::vector<std::string>{"perception.obstacles.model=known", "flight.model=kinematic"});
   Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav3", "__name:=onboard"}, (tmp_ / "node_uv.log").string());
-  const auto wait = [&](const std::function<bool()>& done) {
-    for (int i = 0; i < 1500 && !done(); ++i) std::this_thread::sleep_for(10ms);
-    return done();
-  };
-  ASSERT_TRUE(wait([&] { return pub.getNumSubscribers() > 0 && sub.getNumPublishers() > 0; })) << read_all(tmp_ / "node_uv.log");
-  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return dropped_images == 0; }));
+  ASSERT_TRUE(wait_for([&] { return topics.connected(); }, 15s)) << read_all(tmp_ / "node_uv.log");
+  ASSERT_TRUE(wait_for([&] { return topics.counter() == 0; }, 15s));
   std::vector<std::uint8_t> pixels(752 * 480, 20);
   const auto frame = [&](long tick, const char* encoding, std::size_t bytes) {
     agent::SensorFrame f;
@@ -508,12 +507,14 @@ TEST_F(OnboardNode, AnUnreadableUvImageIsCountedAsALostFrameAndTheTickIsAnswered
     m.uv[1].image.data.resize(bytes);
     return m;
   };
-  pub.publish(frame(1, "mono8", pixels.size()));      // Good.
-  pub.publish(frame(2, "bgr8", pixels.size()));       // Another encoding.
-  pub.publish(frame(3, "mono8", pixels.size() - 1));  // A byte short.
-  pub.publish(frame(4, "mono8", pixels.size()));      // Good again.
-  ASSERT_TRUE(wait([&] { std::lock_guard<std::mutex> l(mutex); return ticks.size() == 4 && dropped_images == 2; }))
-      << dropped_images << "\n" << read_all(tmp_ / "node_uv.log");
+  topics.frames.publish(frame(1, "mono8", pixels.size()));      // Good.
+  topics.frames.publish(frame(2, "bgr8", pixels.size()));       // Another encoding.
+  topics.frames.publish(frame(3, "mono8", pixels.size() - 1));  // A byte short.
+  topics.frames.publish(frame(4, "mono8", pixels.size()));      // Good again.
+  ASSERT_TRUE(wait_for([&] { return topics.commands().size() == 4 && topics.counter() == 2; }, 15s))
+      << topics.counter() << "\n" << read_all(tmp_ / "node_uv.log");
+  std::vector<std::uint64_t> ticks;
+  for (const auto& c : topics.commands()) ticks.push_back(c.tick);
   EXPECT_EQ(ticks, (std::vector<std::uint64_t>{1, 2, 3, 4}));
   EXPECT_NE(read_all(tmp_ / "node_uv.log").find("UV camera 1's image has an encoding other than mono8"), std::string::npos);
   EXPECT_TRUE(node.running());
