@@ -17,6 +17,7 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <thread>
 
 #include "figure_data.hpp"
@@ -565,8 +566,8 @@ int cmd_uvdar_detect(const std::vector<std::string>& images, int threshold, cons
 
 // `uvdar-eval`: the UVDAR benchmark (sim/uvdar_eval.hpp) -> DIR/uvdar_eval.json, and a short
 // table on stdout.
-int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes, const std::string& scenario,
-                   const std::vector<std::string>& sets, bool quiet) {
+int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes, const std::string& elevation,
+                   const std::string& scenario, const std::vector<std::string>& sets, bool quiet) {
   const std::string out = out_arg.empty() ? "results/uvdar_eval" : out_arg;
   if (std::filesystem::exists(out) && !std::filesystem::is_directory(out))
     throw world::InputError("--out " + out + ": exists and is not a directory");
@@ -578,6 +579,26 @@ int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes,
     opt.filter.decisive_reset = sc.neighbors.uvdar.decisive_reset;
   } else if (!sets.empty()) {
     throw world::InputError("--set needs --scenario (the settings are a scenario's)");
+  }
+  if (!elevation.empty()) {
+    // LO,HI in degrees, -80 <= LO <= HI <= 80 (the lens' view ends near the poles).
+    const auto comma = elevation.find(',');
+    double lo = 0.0, hi = 0.0;
+    std::size_t n_lo = 0, n_hi = 0;
+    bool ok = comma != std::string::npos;
+    try {
+      if (ok) {
+        lo = std::stod(elevation.substr(0, comma), &n_lo);
+        hi = std::stod(elevation.substr(comma + 1), &n_hi);
+        ok = n_lo == comma && n_hi == elevation.size() - comma - 1;
+      }
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    if (!ok || !(lo >= -80.0 && lo <= hi && hi <= 80.0))
+      throw world::InputError("--elevation-deg " + elevation + ": give LO,HI in degrees with -80 <= LO <= HI <= 80");
+    opt.elevation_min_rad = lo * std::numbers::pi / 180.0;
+    opt.elevation_max_rad = hi * std::numbers::pi / 180.0;
   }
   StagedDir staged(out);
   opt.seed = seed;
@@ -744,6 +765,9 @@ int main(int argc, char** argv) {
   eval->add_option("--seed", eval_seed, "Seed (default 1)");
   eval->add_option("--episodes", eval_episodes, "Episodes per image speed (default 6: >= 11,000 target-frames)")
       ->check(CLI::Range(1, 1000));
+  std::string eval_elevation;
+  eval->add_option("--elevation-deg", eval_elevation,
+                   "Targets' elevation band LO,HI, degrees (default -20,20; e.g. -50,-30: neighbors seen from above)");
   std::string eval_scenario;
   eval->add_option("--scenario", eval_scenario,
                    "Take the onboard ranging and neighbor-filter settings (perception.neighbors.uvdar.yaw_grid, "
@@ -807,7 +831,7 @@ int main(int argc, char** argv) {
     if (*eval) {
       const auto seeds = parse_seeds(eval_seed);
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + eval_seed + ": give one seed");
-      return cmd_uvdar_eval(out, seeds.front(), eval_episodes, eval_scenario, sets, quiet);
+      return cmd_uvdar_eval(out, seeds.front(), eval_episodes, eval_elevation, eval_scenario, sets, quiet);
     }
     return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
   } catch (const Interrupted&) {

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -135,6 +136,31 @@ TEST(UvdarAcceptance, EvalSetWithoutAScenarioIsAnError) {
                           (fs::path(::testing::TempDir()) / "uvdar-eval-bad").string() + " 2>/dev/null";
   const int status = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << cmd;
+}
+
+// Targets seen from above (a UAV on the ground seen by one landing): the band is the one asked for.
+TEST(UvdarAcceptance, EvalTakesTheElevationBandAskedFor) {
+  const fs::path out = fs::path(::testing::TempDir()) / "uvdar-eval-above";
+  const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --episodes 1 --elevation-deg -50,-30 --out " + out.string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  std::ifstream f(out / "uvdar_eval.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  fs::remove_all(out);
+  EXPECT_NEAR(j["options"]["elevation_min_rad"].get<double>(), -50.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(j["options"]["elevation_max_rad"].get<double>(), -30.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_GT(j["target_frames"].get<long>(), 0);
+}
+
+TEST(UvdarAcceptance, EvalRefusesABadElevationBandAndWritesNothing) {
+  for (const char* band : {"-30,-50", "-90,0", "x,1", "10", "1,2,3"}) {
+    const fs::path out = fs::path(::testing::TempDir()) / "uvdar-eval-bad-band";
+    fs::remove_all(out);
+    const std::string cmd = std::string(UVSWARM_CLI) + " uvdar-eval --quiet --elevation-deg " + band + " --out " + out.string() + " 2>/dev/null";
+    const int status = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << cmd;
+    EXPECT_FALSE(fs::exists(out)) << band;
+  }
 }
 
 }  // namespace

@@ -144,7 +144,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
       std::vector<Target> targets(static_cast<std::size_t>(n_targets));
       for (auto& tg : targets) {
         const double d = 2.0 + 13.0 * rng.uniform(), az = 2 * std::numbers::pi * rng.uniform();
-        const double el = (rng.uniform() - 0.5) * 0.7;
+        const double el = opt.elevation_min_rad + (opt.elevation_max_rad - opt.elevation_min_rad) * rng.uniform();
         const Vec3 u(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
         tg.p0 = d * u;
         tg.yaw = 2 * std::numbers::pi * rng.uniform();
@@ -420,7 +420,8 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
   out["ghost_fixes"] = ghost_fixes;
   out["seed"] = opt.seed;
   out["options"] = {{"episodes_per_speed", opt.episodes_per_speed}, {"targets", opt.targets}, {"frames", opt.frames},
-                    {"warmup_frames", opt.warmup_frames}, {"fix_every", opt.fix_every}};
+                    {"warmup_frames", opt.warmup_frames}, {"fix_every", opt.fix_every},
+                    {"elevation_min_rad", opt.elevation_min_rad}, {"elevation_max_rad", opt.elevation_max_rad}};
   (void)sink;
   return out;
 }

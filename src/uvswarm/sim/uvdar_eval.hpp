@@ -1,6 +1,6 @@
 // The standard UVDAR accuracy benchmark (`uvswarm uvdar-eval`): one static observer with the
 // default camera pair, episodes of 10 targets with the default layout at random relative positions
-// 2-15 m away (random relative yaw, elevation within +-20 deg), each circling the observer at constant
+// 2-15 m away (random relative yaw, elevation uniform in a band, by default +-20 deg), each circling the observer at constant
 // distance so that its markers' image speed is one of 0.3, 1.5, 3, 6 px/frame; full rendering with noise
 // (uv_sensor.hpp, renderer.hpp), the onboard pipeline (pipeline.hpp) and one NeighborFilter.
 //
@@ -38,6 +38,8 @@ struct UvdarEvalOptions {
   int frames = 72;             ///< Frames per episode.
   int warmup_frames = 24;      ///< Frames before scoring starts (decoder window).
   int fix_every = 3;           ///< Ranging every this many frames (60 fps / 3 = 20 Hz).
+  double elevation_min_rad = -0.35;  ///< Targets' elevation band (uniform), rad: below -0.35 a neighbor
+  double elevation_max_rad = 0.35;   ///< seen from above, e.g. one on the ground seen by a UAV landing.
   uvdar::RangingParams ranging;  ///< The onboard ranging (uvdar-eval --scenario: a scenario's).
   uvdar::FilterParams filter;    ///< The onboard neighbor filter (likewise).
 };
