@@ -6,6 +6,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "uvswarm/agent/neighbor_perception.hpp"
 #include "uvswarm/lidar/scanner.hpp"
 #include "uvswarm/sim/uv_sensor.hpp"
 #include "uvswarm/sim/uvdar_eval.hpp"
@@ -230,6 +231,45 @@ TEST(UvSensor, ThePipelineLocatesAStaticTargetFromRenderedFrames) {
 TEST(UvSensor, ThePipelineLocatesAStaticTargetFromATiltedObserversFrames) {
   const Mat3 T = lidar::attitude_HL(0.08, -0.1);
   EXPECT_GE(static_target_fixes(Vec3(1.5, 6.0, 0.4), &T), 6);
+}
+
+// A UAV on the ground 10.5 m ahead of one at 7 m shows one marker (its LEDs face sideways): a bearing.
+// The onboard perception remembers it where the ray meets the ground, and while landing lists it
+// there (at our own height) after its track has timed out; placed at the bearing's 8 m range prior,
+// it would be 2.6 m up and not remembered.
+TEST(UvSensor, AUavOnTheGroundSeenWithOneMarkerIsRememberedWhereItsRayMeetsTheGround) {
+  Pair pr(NeighborModel::kUvdar, Vec3(10.5, 0.0, -7.0), 0.1);
+  pr.p[0].z() = 7.0;
+  pr.p[1].z() = 0.0;
+  pr.sc.neighbors.uvdar.cameras = "paper";
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  auto pc = std::make_shared<uvdar::PipelineConfig>();
+  pc->codebook = uv.codebook();
+  pc->mounts = uv.mounts();
+  agent::NeighborPerceptionParams np;
+  np.uvdar = pc;
+  agent::NeighborPerception perception(np, swarm::ModelParams::tuned());
+  agent::OwnStateStage own_state(agent::OwnStateParams{});
+  const agent::OwnState own{pr.p[0], Vec3::Zero(), 0.0};
+  agent::SensorFrame frame;
+  for (int k = 1; k <= 800; ++k) {  // 8 s at 100 Hz; the target leaves the cameras' range after 2 s.
+    const double t = k / 100.0;
+    if (t > 2.0) pr.p[1] = Vec3(100.0, 0.0, 0.0);
+    frame.clear_outputs();
+    frame.t_s = t;
+    uv.sense(0, pr.truth(t), pr.grid, frame);
+    own_state.push(t, own);
+    perception.update({.frame = frame, .own = own_state, .swarming = true});
+    if (k % 10 == 0) perception.list({.t_s = t, .own = own, .full_flight = true, .landing = false});
+  }
+  EXPECT_TRUE(perception.uvdar_filter().tracks().empty()) << "the track timed out";
+  // Landing 4 m further on (within R_n = 8 m of it): it is listed 6.5 m ahead, at our height.
+  const agent::OwnState closer{Vec3(4.0, 0.0, 7.0), Vec3::Zero(), 0.0};
+  const agent::NeighborList& l = perception.list({.t_s = 8.0, .own = closer, .full_flight = true, .landing = true});
+  ASSERT_EQ(l.neighbors.size(), 1u);
+  EXPECT_EQ(l.ids[0], uv.id_of(1));
+  EXPECT_LT((l.neighbors[0].x_m - Vec3(6.5, 0.0, 0.0)).norm(), 1.0) << l.neighbors[0].x_m.transpose();
 }
 
 TEST(UvdarEval, ShortRunHasEveryFieldAndDecodesIds) {

@@ -14,6 +14,9 @@ namespace {
 constexpr double kGroundedBelow_m = 2.0;
 constexpr double kAirborneAbove_m = 2.5;  // and above this, in flight;
 constexpr double kDescending_mps = 0.25;  // one sinking faster than this is landing.
+// A remembered landed neighbor and a track of its ID closer than this are the same UAV (two airframes
+// cannot be closer), m.
+constexpr double kSameNeighbor_m = 1.0;
 // Every UAV of the swarm has taken off this long after we started swarming (the take-offs start
 // together: docs/flight.md, "Take-off"), s.
 constexpr double kTakeoffWindow_s = 10.0;
@@ -60,7 +63,10 @@ void NeighborPerception::update(const NeighborInput& in) {
         const geometry::Mat3 R = body_fixed ? geometry::Mat3(geometry::yaw_matrix(o.yaw_rad) * o.R_HB)
                                             : geometry::yaw_matrix(o.yaw_rad);
         const Vec3 bearing_W = fx.fix.markers == 1 ? Vec3(R * fx.fix.p_B) : Vec3::Zero();
-        filter_.update(fx.id, o.p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3, bearing_W);
+        const Vec3 z_W = o.p_W + R * fx.fix.p_B;
+        filter_.update(fx.id, z_W, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3, bearing_W);
+        if (fx.fix.markers == 1) remember_ground_bearing(fx.id, o.p_W, bearing_W);
+        else if (z_W.z() > kAirborneAbove_m) forget_grounded(fx.id);
       }
       const double period = 1.0 / params_.uvdar_rate_hz;
       next_uvdar_t_s_ = next_uvdar_t_s_ < 0.0 ? frame.t_s + period : next_uvdar_t_s_ + period;
@@ -107,27 +113,53 @@ const NeighborList& NeighborPerception::list(const NeighborListInput& in) {
   return list_;
 }
 
+void NeighborPerception::remember(int id, const Vec3& p_W) {
+  auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+  if (it == grounded_.end()) grounded_.push_back({id, p_W});
+  else it->p_W = p_W;
+}
+
+void NeighborPerception::forget_grounded(int id) {
+  auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+  if (it != grounded_.end()) grounded_.erase(it);
+}
+
+void NeighborPerception::remember_ground_bearing(int id, const Vec3& origin_W, const Vec3& bearing_W) {
+  // One marker has no range, but the ground bounds it: a ray below the horizon ends where it meets the
+  // ground (z = 0 of W), and a UAV on the ground seen from above shows one marker (its LEDs face
+  // sideways). Remembered there as possibly landed; a false one only widens the landing's spacing.
+  const double n = bearing_W.norm();
+  if (!(n > 0.0) || bearing_W.z() >= 0.0 || origin_W.z() <= 0.0) return;
+  const Vec3 u = bearing_W / n;
+  const double r_m = origin_W.z() / -u.z();
+  if (r_m > params_.uvdar->ranging.max_range_m) return;
+  Vec3 p_W = origin_W + r_m * u;
+  p_W.z() = 0.0;
+  remember(id, p_W);
+}
+
 void NeighborPerception::remember_grounded(const OwnState& own, bool landing) {
   // Neighbors last seen low (landing, landed, or not yet taken off) or descending (landing: it leaves
   // our cameras' view downward long before it is low when it lands below us) are remembered where they
-  // were seen. One seen high again is forgotten.
+  // were seen. One seen high again is forgotten: with UVDAR, by a fix with a range (update(); a track
+  // may be held high on bearings alone), else by its track.
   auto consider = [&](int id, const Vec3& p_W, const Vec3& v_W) {
-    auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
-    if (p_W.z() < kGroundedBelow_m || v_W.z() < -kDescending_mps) {
-      if (it == grounded_.end()) grounded_.push_back({id, p_W});
-      else it->p_W = p_W;
-    } else if (it != grounded_.end() && p_W.z() > kAirborneAbove_m) {
-      grounded_.erase(it);
-    }
+    if (p_W.z() < kGroundedBelow_m || v_W.z() < -kDescending_mps) remember(id, p_W);
+    else if (!pipeline_ && p_W.z() > kAirborneAbove_m) forget_grounded(id);
   };
   for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3& v_W, double, double) { consider(id, p_W, v_W); });
   if (!landing) return;
-  // While landing they count as neighbors (at our own height, like the others), unless tracked now.
+  // While landing they count as neighbors (at our own height, like the others), unless tracked now
+  // where they are remembered (within kSameNeighbor_m: the same UAV).
+  const std::size_t tracked = list_.ids.size();
   for (const Grounded& g : grounded_) {
-    if (std::find(list_.ids.begin(), list_.ids.end(), g.id) != list_.ids.end()) continue;
     Vec3 x_H = unrotate_yaw(own.yaw_rad, g.p_W - own.p_W);
     x_H.z() = 0.0;
     if (x_H.norm() > neighbor_radius_m_) continue;
+    bool same = false;
+    for (std::size_t k = 0; k < tracked && !same; ++k)
+      same = list_.ids[k] == g.id && (list_.neighbors[k].x_m - x_H).norm() < kSameNeighbor_m;
+    if (same) continue;
     list_.neighbors.push_back({x_H, Vec3::Zero()});
     list_.ids.push_back(g.id);
   }

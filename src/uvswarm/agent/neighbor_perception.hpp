@@ -14,11 +14,14 @@
 //
 // At the full flight level (input full_flight) two rules about UAVs on the ground, whose LEDs and
 // position the cameras lose once they are below them:
-//  - while flying, a neighbor on the ground after the take-off window (it has landed) is no neighbor
-//    of the model: its cohesion would hold us over it, far from our goal;
+//  - while flying, a neighbor on the ground after the take-off window (it has landed) only separates
+//    (Neighbor::flock false): its cohesion would hold us over it, far from our goal;
 //  - neighbors last seen low or descending are remembered where they were seen (a landed UAV stays
 //    put), and while landing they count, at our own height, so the swarm spreads apart before it
-//    touches down.
+//    touches down. With UVDAR, one seen as a single marker on a ray below the horizon is remembered
+//    where the ray meets the ground: a UAV on the ground seen from the cruise altitude shows one
+//    marker (its LEDs face sideways), which the bearing's range prior would place metres up; one
+//    seen high by a fix with a range is forgotten.
 // While landing every neighbor is taken at our own height, for the same reason.
 #pragma once
 
@@ -97,6 +100,9 @@ class NeighborPerception {
   template <class F>
   void for_each_track(double tracker_coast_s, F&& f) const;
   void remember_grounded(const OwnState& own, bool landing);
+  void remember_ground_bearing(int id, const Vec3& origin_W, const Vec3& bearing_W);
+  void remember(int id, const Vec3& p_W);
+  void forget_grounded(int id);
 
   NeighborPerceptionParams params_;
   bool printed_velocity_;      // ModelParams::neighbor_velocity == kPrinted.
