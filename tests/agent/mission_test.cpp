@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 namespace uvswarm::agent {
 namespace {
 
@@ -114,6 +117,59 @@ TEST(Mission, NoGoalWithoutGoalsOrWhileLanding) {
   EXPECT_FALSE(out.has_goal);
   EXPECT_EQ(out.goal_H, Vec3::Zero());
   EXPECT_EQ(m.goal_index(), 0);  // Not advanced while landing.
+}
+
+// While landing with a pad the goal is the pad: the final goal (10, 10, 2) + its offset, at the
+// final goal's altitude, in W and in H.
+TEST(Mission, WithAPadTheLandingHeadsForItAtTheFinalGoalsAltitude) {
+  MissionParams p = two_goals(0.0);
+  p.landing_pad_offset_W = Vec3(4, 0, 7);  // A vertical part is ignored: the pad is a spot on the ground.
+  Mission m(p);
+  const MissionOutput out = step(m, 0.0, at(8, 0, std::numbers::pi / 2), true);
+  ASSERT_TRUE(out.has_goal);
+  EXPECT_EQ(out.goal_W, Vec3(14, 10, 2));
+  EXPECT_NEAR((out.goal_H - Vec3(10, -6, 2)).norm(), 0.0, 1e-12);  // Yaw 90 deg: H's x is W's y.
+  EXPECT_EQ(m.goal_index(), 0);
+}
+
+// The landing descends once within landing_pad_radius_m of the pad (horizontally), and then for good;
+// without a pad, at once.
+TEST(Mission, TheLandingDescendsOnceOverItsPad) {
+  MissionParams p = two_goals(0.0);
+  p.landing_pad_offset_W = Vec3(4, 0, 0);  // The pad: (14, 10).
+  p.landing_pad_radius_m = 2.0;
+  Mission m(p);
+  EXPECT_TRUE(m.over_pad(OwnState{{12.5, 10, 6}, {0, 0, 0}, 0.0}));
+  EXPECT_TRUE(m.over_pad(OwnState{{14, 8.1, 0}, {0, 0, 0}, 0.0}));
+  EXPECT_FALSE(m.over_pad(OwnState{{11, 10, 6}, {0, 0, 0}, 0.0}));
+  step(m, 0.0, OwnState{{11, 10, 6}, {0, 0, 0}, 0.0}, true);
+  EXPECT_FALSE(m.descending()) << "3 m from the pad";
+  step(m, 0.1, OwnState{{12.5, 10, 6}, {0, 0, 0}, 0.0}, true);
+  EXPECT_TRUE(m.descending());
+  step(m, 0.2, OwnState{{11, 10, 6}, {0, 0, 0}, 0.0}, true);
+  EXPECT_TRUE(m.descending()) << "pushed off the pad, it goes on down";
+  Mission no_pad(two_goals(0.0));
+  EXPECT_TRUE(no_pad.over_pad(OwnState{{-50, 0, 6}, {0, 0, 0}, 0.0}));
+  step(no_pad, 0.0, at(-50), false);
+  EXPECT_FALSE(no_pad.descending()) << "not landing";
+  step(no_pad, 0.1, at(-50), true);
+  EXPECT_TRUE(no_pad.descending());
+}
+
+// The pads: index 0 is the goal, 1-6 the first ring at one spacing, then the ring at two; any two of
+// the first 61 (four rings) at least one spacing apart.
+TEST(Mission, PadsAreALatticeOneSpacingApart) {
+  const double s = 4.0;
+  EXPECT_EQ(landing_pad_offset(0, s), Vec3::Zero());
+  for (int k = 1; k <= 6; ++k) EXPECT_NEAR(landing_pad_offset(k, s).norm(), s, 1e-12) << k;
+  for (int k = 7; k <= 18; ++k) {
+    const double d = landing_pad_offset(k, s).norm();
+    EXPECT_TRUE(std::abs(d - 2 * s) < 1e-9 || std::abs(d - std::sqrt(3.0) * s) < 1e-9) << k << ": " << d;
+  }
+  for (int a = 0; a < 61; ++a) {
+    EXPECT_EQ(landing_pad_offset(a, s).z(), 0.0);
+    for (int b = a + 1; b < 61; ++b) EXPECT_GE((landing_pad_offset(a, s) - landing_pad_offset(b, s)).norm(), s - 1e-9) << a << " " << b;
+  }
 }
 
 }  // namespace

@@ -41,6 +41,12 @@ void FlightStack::request_landing(double /*t_s*/) {
   if (phase_ == FlightPhase::kSwarm && config_.land) phase_ = FlightPhase::kLanding;
 }
 
+void FlightStack::hold_descent(bool hold) {
+  hold = hold && phase_ == FlightPhase::kLanding && !final_descent_;
+  if (hold && !descent_held_) held_z_m_ = estimate_.p_W.z();
+  descent_held_ = hold;
+}
+
 void FlightStack::control(double t_s, const Command& swarm, bool model_ran, flight::MotorVector& throttle) {
   if (!estimate_.valid || phase_ == FlightPhase::kLanded) return idle(throttle);
   const flight::FlightEstimate& e = estimate_;
@@ -78,7 +84,8 @@ void FlightStack::control(double t_s, const Command& swarm, bool model_ran, flig
     for (std::size_t i = 0; i < samples_W_.size(); ++i) {
       Vec3 p = swarm.p_ref_W + swarm.v_ref_W * std::min(times[i] - config_.model_period_s, config_.trajectory_lead_s);
       if (final_descent_) p.head<2>() = hold_W_.head<2>();
-      if (landing) p.z() = std::max(e.p_W.z() - config_.landing_speed_mps * times[i], config_.touchdown_target_m);
+      if (landing && descent_held_) p.z() = held_z_m_;
+      else if (landing) p.z() = std::max(e.p_W.z() - config_.landing_speed_mps * times[i], config_.touchdown_target_m);
       samples_W_[i] = p;
       headings_[i] = heading_rad_;
     }

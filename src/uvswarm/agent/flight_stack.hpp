@@ -18,10 +18,11 @@
 // the MPC's target is the take-off point at `takeoff_altitude_m` (the agent's start altitude, a
 // mission parameter like the goals); kSwarm once within `takeoff_tolerance_m` of it and slower than
 // 0.3 m/s; kLanding on request (Onboard: after the final goal was reached and dwelt): the swarm model
-// keeps the UAV apart from its neighbors laterally, the height follows a descent at `landing_speed_mps`
+// keeps the UAV apart from its neighbors laterally and heads for its pad, the height follows a descent at `landing_speed_mps`
 // to `touchdown_target_m` below the ground, and below `final_descent_height_m` the horizontal position
 // is held where it was (no sliding touchdown); kLanded once the estimate has been within
-// `touchdown_height_m` of the ground for `touchdown_time_s`: motors idle for good.
+// `touchdown_height_m` of the ground for `touchdown_time_s`: motors idle for good. The descent
+// waits while hold_descent(true): the UAV flies to its landing pad at its height first.
 // No heap allocation per tick (scratch sized at construction).
 #pragma once
 
@@ -74,6 +75,9 @@ class FlightStack {
   void control(double t_s, const Command& swarm, bool model_ran, flight::MotorVector& throttle);
   /// Starts the landing (from kSwarm; ignored otherwise or when the config says not to land).
   void request_landing(double t_s);
+  /// While landing above final_descent_height_m: `hold` stops the descent at the height it has
+  /// (Onboard: not yet over the landing pad, Mission::descending); false resumes it.
+  void hold_descent(bool hold);
 
   FlightPhase phase() const { return phase_; }
   /// The swarm model drives the UAV (swarming or landing).
@@ -111,6 +115,8 @@ class FlightStack {
   Vec3 takeoff_W_ = Vec3::Zero();
   bool final_descent_ = false;       // Landing below final_descent_height_m: horizontal position held.
   Vec3 hold_W_ = Vec3::Zero();
+  bool descent_held_ = false;        // hold_descent: the landing's height is held at held_z_m_.
+  double held_z_m_ = 0.0;
   std::optional<double> takeoff_done_s_, landed_s_;
   std::vector<Vec3> samples_W_;      // Scratch: the MPC trajectory, one per node.
   std::vector<double> headings_;

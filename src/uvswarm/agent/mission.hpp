@@ -13,9 +13,17 @@
 //  - The last goal is reached on entering; the landing follows the plain dwell, held within the margin
 //    (landing at the edge would leave the truth outside more often; prolonging it there would keep the
 //    crowd hovering, pressed together).
-//  - While landing there is no goal: the model only keeps the UAVs apart.
+//  - While landing the goal is the UAV's own landing pad (landing_pad_offset), a spot of its own: it
+//    flies there at its height and descends once within half the pads' spacing of it (over_pad,
+//    then descending()); without a pad there is no goal, it descends at once, and the model only
+//    keeps the UAVs apart. Why pads: a UAV on the ground is seen from the cruise altitude only 6-12 m
+//    away (its LEDs face sideways; the cameras see down to about 50 deg below the horizon), so one
+//    arriving late cannot find the free spots among the landed ones by looking. The pad is the UAV's
+//    own mission (its index, like its LED code), not communication; it lies in the UAV's own GNSS
+//    frame, so the spacing must cover two independent biases (docs/flight.md).
 #pragma once
 
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -29,6 +37,12 @@ struct MissionParams {
   double goal_margin_m = 0.0;       ///< A goal is entered only this much inside goal_radius_m, m (>= 0).
   double goal_dwell_s = 3.0;        ///< Time from entering a goal before moving on (or landing), s (>= 0).
   double takeoff_altitude_m = 5.0;  ///< Full flight: the height to climb to before swarming (the start altitude), m.
+  /// Full flight: the landing heads for this UAV's own pad, the final goal + this (horizontal) offset, m
+  /// (none: it lands where the dwell ended).
+  std::optional<Vec3> landing_pad_offset_W;
+  /// The landing descends once the UAV is this close to its pad (horizontally, by its estimate), m:
+  /// half the pads' spacing, nearer to its own pad than to any other.
+  double landing_pad_radius_m = 3.0;
 };
 
 /// Input of a model step.
@@ -45,6 +59,11 @@ struct MissionOutput {
   Vec3 goal_H = Vec3::Zero();    ///< The same relative to us, in H, m (zero without a goal).
 };
 
+/// The offset of pad `index` (>= 0) from the final goal: the points of a hexagonal lattice of spacing
+/// `spacing_m`, ring by ring (0: the goal itself; 1-6: the first ring; ...), so any two pads are at
+/// least spacing_m apart, m.
+Vec3 landing_pad_offset(int index, double spacing_m);
+
 class Mission {
  public:
   explicit Mission(MissionParams params) : params_(std::move(params)) {}
@@ -55,6 +74,12 @@ class Mission {
   bool landing_due(double t_s) const {
     return final_reached_ && entered_t_s_ >= 0.0 && t_s - entered_t_s_ >= params_.goal_dwell_s;
   }
+
+  /// Within landing_pad_radius_m of the pad (always without one).
+  bool over_pad(const OwnState& own) const;
+  /// The landing descends: it has been over its pad at a model step since it started (latched, so
+  /// that the neighbors it then keeps apart from cannot push it back into waiting).
+  bool descending() const { return descending_; }
 
   const MissionParams& params() const { return params_; }
   /// Index of the goal the agent is heading to (== goals.size() - 1 once the last is reached).
@@ -76,6 +101,7 @@ class Mission {
   double closest_m_ = 0.0;     // Our closest estimated distance to it since then, m,
   double closer_t_s_ = -1.0;   // and when it last improved by kDwellCloser_m, s.
   bool final_reached_ = false;
+  bool descending_ = false;
 };
 
 }  // namespace uvswarm::agent

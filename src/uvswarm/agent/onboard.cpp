@@ -41,20 +41,24 @@ const Command& Onboard::step(const SensorFrame& frame) {
     const bool full = flight_ != nullptr, landing = full && flight_->landing();
     const Vec3 v_own_H = geometry::unrotate_yaw(own.yaw_rad, own.v_W);
     // Stages 2 and 3 at this step: the neighbors and the obstacles' particles, in H.
-    const NeighborList& nb = neighbors_.list({.t_s = t_s, .own = own, .full_flight = full, .landing = landing});
+    // Until the landing descends (over its pad) the UAV flies to the pad as to a goal, at its height:
+    // the flight model, neighbors in 3D.
+    const bool descending = landing && mission_.descending();
+    const NeighborList& nb = neighbors_.list({.t_s = t_s, .own = own, .full_flight = full, .landing = descending});
     const auto& particles = obstacles_.particles({.own = own, .v_own_H = v_own_H});
     // 4. Mission: the goal.
     const MissionOutput goal = mission_.update({.t_s = t_s, .own = own, .landing = landing});
     // 5. Swarm model.
     const swarm::StepOutput& out = model_.run({.t_s = t_s, .p_W = own.p_W, .neighbors = nb.neighbors,
                                                .particles = particles, .goal_H = goal.goal_H, .has_goal = goal.has_goal,
-                                               .landing = landing});
+                                               .landing = descending});
     // 6. Command shaping.
     shaping_.shape({.model = out, .own = own, .v_own_H = v_own_H, .circles = obstacles_.circles(),
                     .lines = obstacles_.lines(), .neighbors = nb.neighbors, .has_goal = goal.has_goal,
                     .goal_z_m = goal.goal_W.z(), .landing = landing,
                     .yield = supervisor_ ? supervisor_->yield(t_s, landing) : std::nullopt},
                    command_);
+    if (landing) flight_->hold_descent(!mission_.descending());
     model_ran = true;
   }
   // 7. Flight stack: land once the final goal was reached and dwelt at; the motors.

@@ -8,8 +8,9 @@
 // within R_n (swarm::circulation_side), so that neighbors agree without talking, and turned over when
 // held for circulation_stall_time without progress (swarm::circulation_after_stall).
 //
-// While landing (full flight) the model only keeps the UAVs apart: separation alone, within the pair
-// spacing the model holds in flight (swarm::pair_equilibrium_spacing_m), no cohesion and no alignment.
+// While the landing descends (full flight, over the UAV's pad: mission.hpp) the model only keeps the
+// UAVs apart: separation within the pair spacing the model holds in flight
+// (swarm::pair_equilibrium_spacing_m) and the pad as its goal, no cohesion and no alignment.
 // Cohesion would draw a landing UAV toward the neighbors it sees landed, where the ones it cannot see
 // (below it, out of its cameras' view) most likely are too; it has no one left to fly with.
 #pragma once
@@ -37,7 +38,7 @@ struct SwarmModelInput {
   std::span<const swarm::VirtualParticle> particles;  ///< Obstacle perception's particles.
   const Vec3& goal_H;                                 ///< The mission's goal, m.
   bool has_goal = false;
-  bool landing = false;                               ///< Full flight: we are landing (the landing model).
+  bool landing = false;                               ///< Full flight: the landing descends (the landing model).
 };
 
 class SwarmModelStage {

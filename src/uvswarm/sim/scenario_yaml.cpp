@@ -302,6 +302,7 @@ void read_flight(std::optional<MapReader> r, Scenario& s) {
   s.flight.constraints = r->choice("constraints", s.flight.constraints, {"slow", "medium", "fast"});
   s.flight.range_finder = r->boolean("range_finder", s.flight.range_finder);
   s.flight.land = r->boolean("land", s.flight.land);
+  s.flight.landing_pad_spacing_m = r->number("landing_pad_spacing", s.flight.landing_pad_spacing_m, 0.0, 100.0);
   s.flight.trajectory_lead_s = r->number("trajectory_lead", s.flight.trajectory_lead_s, 0.0, 10.0, kExclusive);
   s.flight.braking_margin = r->number("braking_margin", s.flight.braking_margin, 0.0, 10.0);
   s.flight.approach_decel = r->number("approach_decel", s.flight.approach_decel, 0.0, 1.0);

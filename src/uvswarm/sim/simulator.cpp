@@ -33,6 +33,10 @@ agent::AgentConfig agent_config(const Scenario& sc, int i) {
   if (sc.flight.model == FlightModel::kFull) {
     c.mission.takeoff_altitude_m = sc.swarm.start.positions_W[static_cast<std::size_t>(i)].z();
     c.radio_id = i;
+    if (sc.flight.land && sc.flight.landing_pad_spacing_m > 0.0) {
+      c.mission.landing_pad_offset_W = agent::landing_pad_offset(i, sc.flight.landing_pad_spacing_m);
+      c.mission.landing_pad_radius_m = 0.5 * sc.flight.landing_pad_spacing_m;
+    }
   }
   return c;
 }
