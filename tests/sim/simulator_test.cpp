@@ -183,12 +183,12 @@ flight: {model: full}
     EXPECT_EQ(sim.onboard(i).flight_stack()->phase(), agent::FlightPhase::kLanded);
     EXPECT_TRUE(sim.flight_sim()->body(i).on_ground) << "agent " << i;
     EXPECT_LT((sim.state().p_W[i].head<2>() - s.swarm.goals_W[0].head<2>()).norm(), s.swarm.goal_radius_m + 6.0);
-    // On its own pad (in its own estimate: the truth is off by the GNSS bias), 6 m apart.
+    // On its own pad (in its own estimate: the truth is off by the GNSS bias), 4 m apart.
     const Vec3 pad_W = s.swarm.goals_W[0] + agent::landing_pad_offset(i, s.flight.landing_pad_spacing_m);
     const Vec3 p_W = sim.onboard(i).flight_stack()->flight_estimate().p_W;
     EXPECT_LT((p_W - pad_W).head<2>().norm(), 1.0) << "agent " << i << " at " << p_W.transpose();
   }
-  EXPECT_EQ(s.flight.landing_pad_spacing_m, 6.0);
+  EXPECT_EQ(s.flight.landing_pad_spacing_m, 4.0);
 }
 
 TEST(Simulator, ALandedNeighborOnlySeparatesAUavStillFlying) {

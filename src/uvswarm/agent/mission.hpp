@@ -42,7 +42,7 @@ struct MissionParams {
   std::optional<Vec3> landing_pad_offset_W;
   /// The landing descends once the UAV is this close to its pad (horizontally, by its estimate), m:
   /// half the pads' spacing, nearer to its own pad than to any other.
-  double landing_pad_radius_m = 3.0;
+  double landing_pad_radius_m = 2.0;
 };
 
 /// Input of a model step.

@@ -103,7 +103,7 @@ struct FlightParams {
   std::string constraints = "medium";  ///< The MPC's constraint set: "slow", "medium", "fast".
   bool range_finder = true;            ///< The UAVs carry a height range finder (else z from GNSS).
   bool land = true;                    ///< Land after the final goal was reached and dwelt at.
-  double landing_pad_spacing_m = 6.0;  ///< Each UAV lands on its own pad around the final goal, pads this far apart (0: where the dwell ends), m (agent/mission.hpp).
+  double landing_pad_spacing_m = 4.0;  ///< Each UAV lands on its own pad around the final goal, pads this far apart (0: where the dwell ends), m (agent/mission.hpp).
   double trajectory_lead_s = 0.7;      ///< The MPC's reference follows the model's velocity this long, s (agent/flight_stack.hpp).
   double braking_margin = 0.0;         ///< Obstacles inflated onboard by this x v²/(2 a_max) (agent/obstacle_perception.hpp).
   double approach_decel = 0.5;         ///< Approach-speed cap toward obstacles and neighbors: braking at this x a_max (0: off; agent/command_shaping.hpp).
