@@ -25,10 +25,15 @@ Vec3 landing_pad_offset(int index, double spacing_m) {
   return spacing_m * Vec3(q + 0.5 * r, 0.5 * std::sqrt(3.0) * r, 0.0);
 }
 
+Vec3 Mission::pad_W() const {
+  Vec3 p = params_.goals_W.back() + *params_.landing_pad_offset_W;
+  p.z() = params_.goals_W.back().z();
+  return p;
+}
+
 bool Mission::over_pad(const OwnState& own) const {
   if (!params_.landing_pad_offset_W || params_.goals_W.empty()) return true;
-  const Vec3 pad_W = params_.goals_W.back() + *params_.landing_pad_offset_W;
-  return (pad_W - own.p_W).head<2>().norm() <= params_.landing_pad_radius_m;
+  return (pad_W() - own.p_W).head<2>().norm() <= params_.landing_pad_radius_m;
 }
 
 bool Mission::dwelt(double t_s) const {
@@ -44,8 +49,7 @@ MissionOutput Mission::update(const MissionInput& in) {
   if (in.landing && (!params_.landing_pad_offset_W || over_pad(own))) descending_ = true;
   if (in.landing && params_.landing_pad_offset_W && !goals.empty()) {
     out.has_goal = true;
-    out.goal_W = goals.back() + *params_.landing_pad_offset_W;
-    out.goal_W.z() = goals.back().z();
+    out.goal_W = pad_W();
     out.goal_H = geometry::unrotate_yaw(own.yaw_rad, out.goal_W - own.p_W);
     return out;
   }

@@ -113,14 +113,18 @@ const NeighborList& NeighborPerception::list(const NeighborListInput& in) {
   return list_;
 }
 
+std::vector<NeighborPerception::Grounded>::iterator NeighborPerception::grounded(int id) {
+  return std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+}
+
 void NeighborPerception::remember(int id, const Vec3& p_W) {
-  auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+  auto it = grounded(id);
   if (it == grounded_.end()) grounded_.push_back({id, p_W});
   else it->p_W = p_W;
 }
 
 void NeighborPerception::forget_grounded(int id) {
-  auto it = std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
+  auto it = grounded(id);
   if (it != grounded_.end()) grounded_.erase(it);
 }
 

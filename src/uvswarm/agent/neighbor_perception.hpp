@@ -117,6 +117,7 @@ class NeighborPerception {
     Vec3 p_W;
   };
   std::vector<Grounded> grounded_;  // Neighbors seen low or descending (full flight).
+  std::vector<Grounded>::iterator grounded(int id);  // Its entry in grounded_, or end().
   NeighborList list_;
 };
 
