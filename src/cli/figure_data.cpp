@@ -325,6 +325,7 @@ int uvframe(const FigureDataOptions& opt) {
   if (opt.agent >= n) throw world::InputError("--agent " + std::to_string(opt.agent) + ": the scenario has " + std::to_string(n) + " UAVs");
   StagedDir dir(opt.out);
   sim::Simulator simulator(sc, 1);
+  simulator.keep_uv_images();  // The frames are read after each step.
   while (simulator.state().t_s + 1e-9 < opt.time_s) simulator.step();
   const int cams = simulator.uv_sensor()->cameras();
   if (opt.camera >= cams) throw world::InputError("--camera " + std::to_string(opt.camera) + ": the rig has " + std::to_string(cams) + " cameras");

@@ -373,5 +373,32 @@ TEST(Renderer, RenderingReusesTheFrame) {
   }
 }
 
+// A FrameBuffer restores only what its last frame drew: every frame must equal a full redraw, with
+// the same draws from the rng, whether blobs move, vanish, meet the body or the mask changes.
+TEST(Renderer, AFrameBufferGivesTheFullRedrawsPixels) {
+  RenderParams flat_body = default_render_params();
+  flat_body.background_dn = 30.0;  // Flat, with a body darker than the background.
+  for (const RenderParams& p : {default_render_params(), flat_body, noisy_params()}) {
+    const Renderer r = make_renderer(p);
+    std::vector<std::uint8_t> mask(static_cast<std::size_t>(p.width_px * p.height_px), 255);
+    for (int row = 400; row < p.height_px; ++row)
+      for (int col = 0; col < p.width_px; ++col) mask[static_cast<std::size_t>(row * p.width_px + col)] = 0;
+    Rng a(5, 1, 2), b(5, 1, 2);
+    std::vector<std::uint8_t> full;
+    FrameBuffer buffer;
+    for (int frame = 0; frame < 12; ++frame) {
+      std::vector<Blob> blobs;
+      for (int k = 0; k < frame % 4; ++k) blobs.push_back({100.0 + 37.3 * frame + 50.0 * k, 380.0 + 3.1 * frame, 3000.0});
+      std::vector<Disk> disks;
+      if (frame % 5 == 2) disks.push_back({500.0, 395.0, 12.0, 255.0, 3.0});
+      const std::uint8_t* m = frame < 8 ? mask.data() : nullptr;
+      r.render(blobs, disks, m, a, full);
+      r.render(blobs, disks, m, b, buffer);
+      ASSERT_EQ(buffer.pixels(), full) << "frame " << frame;
+      ASSERT_EQ(a.next(), b.next()) << "frame " << frame;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uvswarm::uvdar

@@ -113,6 +113,9 @@ Simulator::Simulator(const Scenario& sc, int threads, AgentLink* link)
   if (sc.neighbors.model == NeighborModel::kUvdar || sc.neighbors.model == NeighborModel::kUvdarPoints) {
     uv_obstacles_ = std::make_unique<ObstacleIndex>(sc.world, sc.neighbors.uvdar.max_range_m + 1.0);
     uv_ = std::make_unique<UvSensorSim>(sc, *uv_obstacles_);
+    // Each agent decides right after its frames are rendered, so they can go to per-thread scratch;
+    // a link sends them all at once, so they must last the tick.
+    uv_->keep_images(link_ != nullptr);
     for (auto& f : frames_) {
       f.uv.resize(static_cast<std::size_t>(uv_->cameras()));
       for (auto& cam : f.uv) cam.points.reserve(256);  // uvdar-points: no frame allocates.
@@ -174,6 +177,8 @@ void Simulator::sense_and_decide(int begin, int end, bool neighbor_tick, bool ob
 
     if (link_) continue;  // The agents answer in step(), all at once.
     const agent::Command& cmd = agents_[i].step(frame);
+    if (uv_ && !uv_->keeps_images())
+      for (auto& f : frame.uv) f.image = {};  // Scratch: the thread's next agent renders there.
     accept_command(i, cmd, flight_ ? &agents_[i].flight_stack()->flight_estimate() : nullptr);
   }
 }

@@ -153,8 +153,13 @@ class Simulator {
 
   const SimState& state() const { return state_; }
   const agent::Onboard& onboard(int i) const { return agents_[i]; }
-  /// The last sensor frame of agent i (for figures and tests).
+  /// The last sensor frame of agent i (for figures and tests). Its UV images (uvdar level) are
+  /// there only after keep_uv_images(): by default each agent's are rendered into scratch memory.
   const agent::SensorFrame& sensor_frame(int i) const { return frames_[i]; }
+  /// Keep every agent's UV frames rendered in its own buffers, for sensor_frame().
+  void keep_uv_images() {
+    if (uv_) uv_->keep_images(true);
+  }
   /// The UV camera simulation (null unless neighbors are uvdar or uvdar-points).
   const UvSensorSim* uv_sensor() const { return uv_.get(); }
   /// The laser simulation (null unless obstacles are lidar).

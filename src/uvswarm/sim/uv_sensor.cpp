@@ -113,10 +113,6 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
     for (auto& s : a.sources) s.reserve(256);
     for (auto& b : a.blobs) b.reserve(256);
     for (auto& d : a.disks) d.reserve(16);
-    if (sc.neighbors.model == NeighborModel::kUvdar) {
-      a.images.resize(mounts_.size());
-      for (auto& img : a.images) img.assign(static_cast<std::size_t>(camera_.width_px) * camera_.height_px, 0);
-    }
     a.near.reserve(64);
     agents_.push_back(std::move(a));
   }
@@ -217,6 +213,12 @@ void UvSensorSim::blobs_for_camera(int observer, int camera, double t_frame, con
   }
 }
 
+uvdar::FrameBuffer& UvSensorSim::scratch_frame(std::size_t camera) {
+  thread_local std::vector<uvdar::FrameBuffer> frames;
+  if (frames.size() <= camera) frames.resize(camera + 1);
+  return frames[camera];
+}
+
 void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame) {
   AgentState& a = agents_[static_cast<std::size_t>(observer)];
   if (frame.uv.size() != mounts_.size()) frame.uv.resize(mounts_.size());
@@ -234,6 +236,7 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
   grid.for_each_within(p_obs, cfg_.max_range_m, [&](int j) { a.near.push_back(j); });
 
   const bool images = sc_.neighbors.model == NeighborModel::kUvdar;
+  if (images && keep_images_ && a.images.size() != mounts_.size()) a.images.resize(mounts_.size());
   const uvdar::RenderParams& rp = renderer_.params();
   for (int c = 0; c < cameras(); ++c) {
     const auto cs = static_cast<std::size_t>(c);
@@ -243,8 +246,9 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
     out.t_s = t_frame;
     out.points.clear();
     if (images) {
-      renderer_.render(a.blobs[cs], a.disks[cs], masks_[cs].data(), a.rng, a.images[cs]);
-      out.image = renderer_.view(a.images[cs]);
+      uvdar::FrameBuffer& buffer = keep_images_ ? a.images[cs] : scratch_frame(cs);
+      renderer_.render(a.blobs[cs], a.disks[cs], masks_[cs].data(), a.rng, buffer);
+      out.image = renderer_.view(buffer);
     } else {
       out.image = {};
       const auto& mask = masks_[cs];

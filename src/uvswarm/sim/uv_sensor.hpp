@@ -55,6 +55,13 @@ class UvSensorSim {
   /// Thread-safe for distinct observers.
   void sense(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame);
 
+  /// Where the `uvdar` level renders: into buffers of each agent (the default: frame.uv's views stay
+  /// valid until that agent's next frame), or, with false, into scratch buffers of the calling
+  /// thread, valid until the thread renders its next frame: far less memory to stream through, for
+  /// a caller that consumes each agent's frames before it senses the next agent.
+  void keep_images(bool keep) { keep_images_ = keep; }
+  bool keeps_images() const { return keep_images_; }
+
   int cameras() const { return static_cast<int>(mounts_.size()); }
   /// The ID (code index) agent i blinks.
   int id_of(int agent) const { return agent % book_.size(); }
@@ -98,11 +105,12 @@ class UvSensorSim {
     std::vector<std::vector<uvdar::Blob>> blobs;        // Per camera, scratch.
     std::vector<std::vector<uvdar::Disk>> disks;        // Per camera, scratch.
     std::vector<std::vector<std::pair<int, int>>> sources;  // Per camera: (UAV, marker) of each blob.
-    std::vector<std::vector<std::uint8_t>> images;      // Per camera (uvdar level).
+    std::vector<uvdar::FrameBuffer> images;             // Per camera (uvdar level, keep_images).
     std::vector<int> near;                              // Scratch: UAVs near the observer.
     Counts counts;
   };
 
+  static uvdar::FrameBuffer& scratch_frame(std::size_t camera);
   void blobs_for_camera(int observer, int camera, double t_frame, const UvTruth& truth, AgentState& a);
   bool occluded(const Vec3& from_W, const Vec3& to_W, int observer, int target, const UvTruth& truth,
                 double t_frame, const AgentState& a) const;
@@ -121,6 +129,7 @@ class UvSensorSim {
   uvdar::DetectorParams detector_;
   std::vector<Vec3> reflections_W_;               // Unit directions of the sun's reflections.
   std::vector<AgentState> agents_;
+  bool keep_images_ = true;
 };
 
 }  // namespace uvswarm::sim

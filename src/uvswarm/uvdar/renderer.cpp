@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -40,11 +41,7 @@ std::uint8_t quantize(double v_dn) {
   return static_cast<std::uint8_t>(v_dn + 0.5);
 }
 
-/// An inclusive pixel rectangle, clipped to the image; empty when c0 > c1 or r0 > r1.
-struct Window {
-  int c0 = 0, c1 = -1, r0 = 0, r1 = -1;
-  bool empty() const { return c0 > c1 || r0 > r1; }
-};
+using Window = PixelWindow;
 
 /// The pixels within `half` of (x, y), clipped to a w x h image.
 Window window_around(double x_px, double y_px, double half_px, int w, int h) {
@@ -280,6 +277,8 @@ double blob_window_sum_dn(const RenderParams& p, double energy_dn) {
 
 Renderer::Renderer(const RenderParams& params, world::Rng& seed_rng) : params_(params) {
   check_params(params_);
+  static std::atomic<std::uint64_t> renderers{0};
+  id_ = ++renderers;
   // The background pool: background + read noise, and the body's version of the same draws.
   const std::size_t n = static_cast<std::size_t>(params_.width_px) * static_cast<std::size_t>(params_.height_px);
   pool_extra_ = kPoolExtra;
@@ -291,16 +290,48 @@ Renderer::Renderer(const RenderParams& params, world::Rng& seed_rng) : params_(p
     noise_pool_[i] = quantize(params_.background_dn + noise_dn);
     body_pool_[i] = quantize(body_dn + noise_dn);
   }
+  flat_ = std::all_of(noise_pool_.begin(), noise_pool_.end(), [&](std::uint8_t v) { return v == noise_pool_[0]; }) &&
+          std::all_of(body_pool_.begin(), body_pool_.end(), [&](std::uint8_t v) { return v == body_pool_[0]; });
 }
 
 void Renderer::render(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask,
                       world::Rng& rng, std::vector<std::uint8_t>& out) const {
+  const std::size_t n = static_cast<std::size_t>(params_.width_px) * static_cast<std::size_t>(params_.height_px);
+  if (out.size() != n) out.resize(n);
+  fill_background(mask, rng, out.data());
+  draw(blobs, disks, mask, rng, out.data(), nullptr);
+}
+
+void Renderer::render(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask,
+                      world::Rng& rng, FrameBuffer& out) const {
   const int w = params_.width_px;
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(params_.height_px);
-  if (out.size() != n) out.resize(n);
-  std::uint8_t* o = out.data();
+  std::uint8_t* o = nullptr;
+  if (flat_ && out.background_whole_ && out.renderer_ == id_ && out.mask_ == mask && out.pixels_.size() == n) {
+    // Only the last frame's windows differ from the background; the offset is drawn all the same.
+    rng.next();
+    o = out.pixels_.data();
+    const std::uint8_t bg = noise_pool_[0], body = body_pool_[0];
+    for (const Window& win : out.drawn_)
+      for (int r = win.r0; r <= win.r1; ++r) {
+        const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(r) * w;
+        for (int c = win.c0; c <= win.c1; ++c) o[row + c] = mask == nullptr || mask[row + c] != 0 ? bg : body;
+      }
+  } else {
+    if (out.pixels_.size() != n) out.pixels_.resize(n);
+    o = out.pixels_.data();
+    fill_background(mask, rng, o);
+  }
+  out.drawn_.clear();
+  out.mask_ = mask;
+  out.renderer_ = id_;
+  out.background_whole_ = true;
+  draw(blobs, disks, mask, rng, o, &out.drawn_);
+}
 
-  // 1. The background: the pool from a random offset; the own body where the mask is 0.
+void Renderer::fill_background(const std::uint8_t* mask, world::Rng& rng, std::uint8_t* o) const {
+  // The pool from a random offset; the own body where the mask is 0.
+  const std::size_t n = static_cast<std::size_t>(params_.width_px) * static_cast<std::size_t>(params_.height_px);
   const std::size_t offset = static_cast<std::size_t>(rng.next() % (pool_extra_ + 1));
   const std::uint8_t* pool = noise_pool_.data() + offset;
   if (mask == nullptr) {
@@ -308,20 +339,30 @@ void Renderer::render(const std::vector<Blob>& blobs, const std::vector<Disk>& d
   } else {
     blend_body(o, mask, pool, body_pool_.data() + offset, n);
   }
-  if (blobs.empty() && disks.empty()) return;
+}
 
-  // 2. The expected signal of every blob and disk, summed in the thread's scratch frame (all zero
-  //    between calls: step 3 resets every pixel it touches, and it touches every pixel step 2 did).
+void Renderer::draw(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask,
+                    world::Rng& rng, std::uint8_t* o, std::vector<PixelWindow>* drawn) const {
+  if (blobs.empty() && disks.empty()) return;
+  const int w = params_.width_px;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(params_.height_px);
+  // 1. The expected signal of every blob and disk, summed in the thread's scratch frame (all zero
+  //    between calls: step 2 resets every pixel it touches, and it touches every pixel step 1 did).
   thread_local std::vector<float> acc;
   if (acc.size() < n) acc.resize(n, 0.0f);
   float* a = acc.data();
   for (const Blob& b : blobs) add_blob(b, params_, a);
   for (const Disk& d : disks) add_disk(d, params_, a);
 
-  // 3. Noise and quantization, once per touched pixel, in a fixed order (blobs, then disks).
+  // 2. Noise and quantization, once per touched pixel, in a fixed order (blobs, then disks).
   const PixelNoise noise{params_.background_dn, params_.read_noise_dn * params_.read_noise_dn, params_.gain_dn_per_e};
-  for (const Blob& b : blobs) draw_window(blob_window(b, params_), w, a, mask, noise, rng, o);
-  for (const Disk& d : disks) draw_window(disk_window(d, params_), w, a, mask, noise, rng, o);
+  auto draw_one = [&](const Window& win) {
+    if (win.empty()) return;
+    draw_window(win, w, a, mask, noise, rng, o);
+    if (drawn != nullptr) drawn->push_back(win);
+  };
+  for (const Blob& b : blobs) draw_one(blob_window(b, params_));
+  for (const Disk& d : disks) draw_one(disk_window(d, params_));
 }
 
 }  // namespace uvswarm::uvdar

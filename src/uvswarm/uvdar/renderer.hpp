@@ -30,6 +30,11 @@
 // consecutive frames is therefore a shifted copy, which no part of the pipeline can exploit (the
 // detector is per-frame and the shift is random).
 //
+// With a flat background (no read noise, the default: every pool pixel is the same), a frame
+// differs from the background only in the windows the blobs and disks drew, so a FrameBuffer keeps
+// the windows of its last frame and the next render restores only those: the same pixels as a
+// full redraw (tested), at the cost of the blobs instead of the whole frame.
+//
 // Overlapping blobs and disks add up before the noise is drawn (each pixel is drawn once). The
 // expected signal is summed in a per-thread scratch frame (one float per pixel, grown on a thread's
 // first call), so render() is const, allocation-free once warm, and safe to call from several
@@ -97,6 +102,28 @@ double blob_peak_dn(const RenderParams& p, double energy_dn);
 /// pixel would be: the 3 x 3 pixels' shares of E, each clipped at saturation (255 - background).
 double blob_window_sum_dn(const RenderParams& p, double energy_dn);
 
+/// An inclusive pixel rectangle, clipped to the image; empty when c0 > c1 or r0 > r1.
+struct PixelWindow {
+  int c0 = 0, c1 = -1, r0 = 0, r1 = -1;
+  bool empty() const { return c0 > c1 || r0 > r1; }
+};
+
+/// A frame the renderer redraws in place (row-major, stride = width). It remembers what it last
+/// drew, so that with a flat background only those pixels are restored (see above). A mask must not
+/// change while a renderer uses it: another renderer or another mask pointer redraws the frame whole.
+class FrameBuffer {
+ public:
+  const std::vector<std::uint8_t>& pixels() const { return pixels_; }
+
+ private:
+  friend class Renderer;
+  std::vector<std::uint8_t> pixels_;
+  std::vector<PixelWindow> drawn_;        ///< Windows drawn over the background since it was whole.
+  const std::uint8_t* mask_ = nullptr;    ///< The mask the background was drawn with.
+  std::uint64_t renderer_ = 0;            ///< Renderer::id_ of the renderer that drew it.
+  bool background_whole_ = false;         ///< Outside drawn_, every pixel is the flat background.
+};
+
 class Renderer {
  public:
   /// `seed_rng` draws the noise pool (once) and is not kept.
@@ -112,16 +139,28 @@ class Renderer {
   void render(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask,
               world::Rng& rng, std::vector<std::uint8_t>& out) const;
 
+  /// The same frame into `out`, restoring only what its last frame drew when the background is
+  /// flat (identical pixels, same draws from `rng`). Allocation-free once warm.
+  void render(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask,
+              world::Rng& rng, FrameBuffer& out) const;
+
   /// A view of a buffer filled by render().
   ImageView view(const std::vector<std::uint8_t>& frame) const {
     return {frame.data(), params_.width_px, params_.height_px, params_.width_px};
   }
+  ImageView view(const FrameBuffer& frame) const { return view(frame.pixels()); }
 
  private:
+  void fill_background(const std::uint8_t* mask, world::Rng& rng, std::uint8_t* out) const;
+  void draw(const std::vector<Blob>& blobs, const std::vector<Disk>& disks, const std::uint8_t* mask, world::Rng& rng,
+            std::uint8_t* out, std::vector<PixelWindow>* drawn) const;
+
   RenderParams params_;
   std::vector<std::uint8_t> noise_pool_;  ///< background + read noise, width*height + pool_extra_ pixels.
   std::vector<std::uint8_t> body_pool_;   ///< background*body_level + the same read noise, same size.
   std::size_t pool_extra_ = 0;            ///< Frames start at a random offset in [0, pool_extra_].
+  bool flat_ = false;                     ///< Every pool pixel equal (no read noise): see FrameBuffer.
+  std::uint64_t id_ = 0;                  ///< Unique per constructed renderer (FrameBuffer's owner check).
 };
 
 }  // namespace uvswarm::uvdar
