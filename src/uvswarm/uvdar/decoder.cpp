@@ -14,6 +14,19 @@ namespace {
 double brightness(const Point& p) { return p.sum > 0.0 ? p.sum : static_cast<double>(p.peak); }
 }  // namespace
 
+// The code matching below is a few hundred popcounts per track and frame; x86-64's baseline has no
+// popcount instruction, so these functions also get a popcnt build, chosen at load time (same results).
+#if defined(__x86_64__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define UVSWARM_HAVE_CLONES 1
+#endif
+#endif
+#if defined(UVSWARM_HAVE_CLONES)
+#define UVSWARM_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#else
+#define UVSWARM_POPCNT_CLONES
+#endif
+
 BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::move(book)), params_(params) {
   UVSWARM_CHECK(book_.size() > 0, "a non-empty codebook");
   UVSWARM_CHECK(params_.window_frames >= 2 && params_.window_frames <= 64, "window of 2..64 frames");
@@ -42,7 +55,7 @@ BlinkDecoder::BlinkDecoder(Codebook book, DecoderParams params) : book_(std::mov
   point_used_.reserve(1024);
 }
 
-int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
+UVSWARM_POPCNT_CLONES int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double* confidence,
                            std::uint64_t known) const {
   n = std::min(n, params_.window_frames);
   const std::uint64_t mask = (n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1)) & known;
@@ -68,7 +81,7 @@ int BlinkDecoder::classify(std::uint64_t bits, int n, int* best_distance, double
   return best_id;
 }
 
-int BlinkDecoder::classify_edges(std::uint64_t bits, std::uint64_t known, std::uint64_t partial, int n,
+UVSWARM_POPCNT_CLONES int BlinkDecoder::classify_edges(std::uint64_t bits, std::uint64_t known, std::uint64_t partial, int n,
                                  int* best_distance, double* confidence) const {
   n = std::min(n, params_.window_frames);
   const std::uint64_t window = n >= 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1);
