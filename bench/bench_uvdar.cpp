@@ -88,7 +88,8 @@ void BM_UvdarDetection(benchmark::State& state) {
 BENCHMARK(BM_UvdarDetection)->Arg(2)->Arg(10)->Arg(60)->Unit(benchmark::kMicrosecond);
 
 // The reference of the detection budget: one pass over the same frame (10 markers) computing its
-// largest byte, block by block (64 bytes: one cache line; the inner loop vectorises).
+// largest byte, block by block (256 bytes: the inner loop vectorises, and one reduction per block
+// is cheap next to the loads; 64-byte blocks read at about half the speed).
 void BM_PlainRead(benchmark::State& state) {
   const DetectionFrame frame = make_detection_frame(10);
   const std::uint8_t* data = frame.pixels.data();
@@ -97,9 +98,9 @@ void BM_PlainRead(benchmark::State& state) {
     benchmark::DoNotOptimize(data);
     std::uint8_t max = 0;
     std::size_t i = 0;
-    for (; i + 64 <= size; i += 64) {
+    for (; i + 256 <= size; i += 256) {
       std::uint8_t block = 0;
-      for (std::size_t k = 0; k < 64; ++k) block = std::max(block, data[i + k]);
+      for (std::size_t k = 0; k < 256; ++k) block = std::max(block, data[i + k]);
       max = std::max(max, block);
     }
     for (; i < size; ++i) max = std::max(max, data[i]);

@@ -67,13 +67,14 @@ struct Stats {
 
 int bin_of(double distance_m) { return distance_m < 5.0 ? 1 : distance_m < 10.0 ? 2 : 3; }  // 0 = overall
 
-// One plain pass over n bytes: their largest value, in 64-byte blocks (vectorised).
+// One plain pass over n bytes: their largest value, in 256-byte blocks (vectorised; the detector's
+// coarse pass, so that the detection/plain-read ratio is what the detector adds to reading a frame).
 std::uint8_t plain_read(const std::uint8_t* p, std::size_t n) {
   std::uint8_t largest = 0;
   std::size_t i = 0;
-  for (; i + 64 <= n; i += 64) {
+  for (; i + 256 <= n; i += 256) {
     std::uint8_t m = 0;
-    for (int k = 0; k < 64; ++k) m = p[i + k] > m ? p[i + k] : m;
+    for (int k = 0; k < 256; ++k) m = p[i + k] > m ? p[i + k] : m;
     largest = m > largest ? m : largest;
   }
   for (; i < n; ++i) largest = p[i] > largest ? p[i] : largest;
@@ -182,7 +183,7 @@ nlohmann::json run_uvdar_eval(const UvdarEvalOptions& opt) {
         for (int c = 0; c < uv.cameras(); ++c) {
           const agent::UvFrame& uf = frame.uv[static_cast<std::size_t>(c)];
           if (!uf.fresh || uf.image.data == nullptr) continue;
-          // A plain read of the frame (the memory-bandwidth floor): the largest byte, 64 bytes at a
+          // A plain read of the frame (the memory-bandwidth floor): the largest byte, 256 bytes at a
           // time, which the compiler vectorises as it does the detector's own scan. Read twice and
           // timed the second time, so that it and the detector after it both find the frame in cache
           // (the renderer just wrote it; whichever reads first would pay for bringing it in).

@@ -107,13 +107,16 @@ Point centroid(const ImageView& img, int row, int col, int half, double backgrou
   return pt;
 }
 
-constexpr int kBlock = 64;  // Bytes scanned at once for "anything bright here?"
+// Bytes scanned at once for "anything bright here?": a coarse block, then its fine blocks.
+constexpr int kBlock = 256;
+constexpr int kFineBlock = 32;
 
-/// Largest byte of a full block: a fixed-length max the compiler turns into SIMD (pmaxub) code,
-/// so that the dark >99 % of a frame costs about as much as reading it.
+/// Largest byte of a block of N: a fixed-length max the compiler turns into SIMD (pmaxub) code, so
+/// that the dark >99 % of a frame costs about as much as reading it.
+template <int N>
 inline std::uint8_t block_max(const std::uint8_t* p) {
   std::uint8_t m = 0;
-  for (int i = 0; i < kBlock; ++i) m = p[i] > m ? p[i] : m;
+  for (int i = 0; i < N; ++i) m = p[i] > m ? p[i] : m;
   return m;
 }
 
@@ -200,14 +203,17 @@ void Detector::detect_into(const ImageView& img, const ImageView* mask, std::vec
       }
     }
   };
-  // The cheap test first, a block of 64 bytes at a time: almost every block of a UV frame is dark
+  // The cheap test first, a block of 256 bytes at a time: almost every block of a UV frame is dark
   // and costs one vectorised max. A contiguous frame is scanned as one array (raster order either way).
   auto scan = [&](const std::uint8_t* base, std::size_t n, int r0) {
     std::size_t i = 0;
     for (; i + kBlock <= n; i += kBlock) {
-      if (block_max(base + i) < thr) continue;
-      for (std::size_t k = i; k < i + kBlock; ++k)
-        if (base[k] >= thr) examine(r0 + static_cast<int>(k / static_cast<std::size_t>(w)), static_cast<int>(k % static_cast<std::size_t>(w)), base[k]);
+      if (block_max<kBlock>(base + i) < thr) continue;
+      for (std::size_t j = i; j < i + kBlock; j += kFineBlock) {
+        if (block_max<kFineBlock>(base + j) < thr) continue;
+        for (std::size_t k = j; k < j + kFineBlock; ++k)
+          if (base[k] >= thr) examine(r0 + static_cast<int>(k / static_cast<std::size_t>(w)), static_cast<int>(k % static_cast<std::size_t>(w)), base[k]);
+      }
     }
     for (; i < n; ++i)
       if (base[i] >= thr) examine(r0 + static_cast<int>(i / static_cast<std::size_t>(w)), static_cast<int>(i % static_cast<std::size_t>(w)), base[i]);
