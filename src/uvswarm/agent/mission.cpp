@@ -46,7 +46,7 @@ MissionOutput Mission::update(const MissionInput& in) {
   MissionOutput out;
   const auto& goals = params_.goals_W;
   const OwnState& own = in.own;
-  if (in.landing && (!params_.landing_pad_offset_W || over_pad(own))) descending_ = true;
+  if (in.landing && over_pad(own)) descending_ = true;  // Without a pad: at once.
   if (in.landing && params_.landing_pad_offset_W && !goals.empty()) {
     out.has_goal = true;
     out.goal_W = pad_W();

@@ -93,8 +93,8 @@ class Mission {
   static constexpr double kDwellMaxFactor = 3.0;
 
  private:
-  bool dwelt(double t_s) const;
-  Vec3 pad_W() const;  // The landing pad, at the final goal's altitude (needs a pad and goals).  // The dwell at the current (intermediate) goal is over.
+  bool dwelt(double t_s) const;  // The dwell at the current (intermediate) goal is over.
+  Vec3 pad_W() const;            // The landing pad, at the final goal's altitude (needs a pad and goals).
 
   MissionParams params_;
   int goal_index_ = 0;

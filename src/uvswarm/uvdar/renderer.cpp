@@ -307,7 +307,7 @@ void Renderer::render(const std::vector<Blob>& blobs, const std::vector<Disk>& d
   const int w = params_.width_px;
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(params_.height_px);
   std::uint8_t* o = nullptr;
-  if (flat_ && out.background_whole_ && out.renderer_ == id_ && out.mask_ == mask && out.pixels_.size() == n) {
+  if (flat_ && out.renderer_ == id_ && out.mask_ == mask && out.pixels_.size() == n) {
     // Only the last frame's windows differ from the background; the offset is drawn all the same.
     rng.next();
     o = out.pixels_.data();
@@ -325,7 +325,6 @@ void Renderer::render(const std::vector<Blob>& blobs, const std::vector<Disk>& d
   out.drawn_.clear();
   out.mask_ = mask;
   out.renderer_ = id_;
-  out.background_whole_ = true;
   draw(blobs, disks, mask, rng, o, &out.drawn_);
 }
 

@@ -118,10 +118,9 @@ class FrameBuffer {
  private:
   friend class Renderer;
   std::vector<std::uint8_t> pixels_;
-  std::vector<PixelWindow> drawn_;        ///< Windows drawn over the background since it was whole.
+  std::vector<PixelWindow> drawn_;        ///< Windows the last frame drew over its background.
   const std::uint8_t* mask_ = nullptr;    ///< The mask the background was drawn with.
-  std::uint64_t renderer_ = 0;            ///< Renderer::id_ of the renderer that drew it.
-  bool background_whole_ = false;         ///< Outside drawn_, every pixel is the flat background.
+  std::uint64_t renderer_ = 0;            ///< Renderer::id_ of the renderer that drew it (0: none yet).
 };
 
 class Renderer {
