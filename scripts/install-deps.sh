@@ -21,7 +21,7 @@ packages=(
   # genmsg/gencpp for mrs_msgs and uvdar_core, and the .msg definitions gencpp reads nested types from
   libroscpp-dev librosbag-dev python3-rosbag python3-roslaunch python3-rosmaster
   libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev libtf2-msgs-dev
-  python3-genmsg python3-gencpp ros-std-msgs ros-geometry-msgs ros-sensor-msgs
+  python3-genmsg python3-gencpp ros-std-msgs ros-geometry-msgs ros-sensor-msgs ros-nav-msgs ros-visualization-msgs
 )
 # The web viewer's npm packages (three.js, playwright-core) need Node.js and npm: Debian's, unless a
 # Node.js with npm is already installed (another vendor's nodejs package conflicts with Debian's npm).

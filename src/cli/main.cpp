@@ -144,8 +144,6 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
     throw world::InputError("--rosbag: this uvswarm was built without ROS 1: run scripts/install-deps.sh (Debian's "
                             "ROS 1 packages), then rebuild (cmake -DUVSWARM_ROS=ON)");
 #endif
-  if (!rosbag.empty() && !sil.empty())
-    throw world::InputError("--rosbag: not yet with --sil (the agents' estimates are in the nodes' processes)");
 #ifndef UVSWARM_SIL_ROS1
   if (!sil.empty())
     throw world::InputError("--sil ros1: this uvswarm was built without ROS 1: run scripts/install-deps.sh (Debian's "
@@ -182,6 +180,9 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
       if (g_interrupted) throw Interrupted{};
     };
     o.start_nodes = !sil_external;
+#ifdef UVSWARM_ROSBAG
+    o.bag = bag.get();  // The nodes report what their agents used at its samples.
+#endif
     if (sil_external) o.connect_timeout_s = 600.0;
     sil::write_launch(s, o, dir.path() + "/sil.launch");
     if (sil_external)

@@ -14,7 +14,11 @@ else()
   list(APPEND _packages mrs_msgs)
 endif()
 set(_iflags -I std_msgs:${UVSWARM_STD_MSGS_MSG_DIR} -I geometry_msgs:${UVSWARM_GEOMETRY_MSGS_MSG_DIR}
-            -I sensor_msgs:${UVSWARM_SENSOR_MSGS_MSG_DIR})
+            -I sensor_msgs:${UVSWARM_SENSOR_MSGS_MSG_DIR} -I nav_msgs:${UVSWARM_NAV_MSGS_MSG_DIR}
+            -I visualization_msgs:${UVSWARM_VISUALIZATION_MSGS_MSG_DIR})
+if(mrs_msgs_FOUND)  # uvswarm_msgs/Report nests mrs_msgs/PoseWithCovarianceArrayStamped.
+  list(APPEND _iflags -I mrs_msgs:${mrs_msgs_DIR}/../msg)
+endif()
 foreach(pkg ${_packages})
   list(APPEND _iflags -I ${pkg}:${CMAKE_CURRENT_SOURCE_DIR}/msg/${pkg})
 endforeach()
@@ -73,7 +77,7 @@ set_target_properties(uvswarm_swarm_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${C
 # uvswarm_sim for the scenario loader and sim::agent_config only (the agent's configuration is
 # resolved exactly as the simulator does); nothing of the simulator runs in it.
 add_executable(uvswarm_onboard_node onboard_node.cpp)
-target_link_libraries(uvswarm_onboard_node PRIVATE uvswarm_sim uvswarm_ros_deps)
+target_link_libraries(uvswarm_onboard_node PRIVATE uvswarm_sim uvswarm_ros_markers uvswarm_ros_deps)
 target_include_directories(uvswarm_onboard_node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(uvswarm_onboard_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # roslaunch finds a node by its package: build/bin is the package `uvswarm` (ROS_PACKAGE_PATH=build/bin).
@@ -85,7 +89,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/bin/package.xml
 # The simulator's side, linked into the `uvswarm` command (src/CMakeLists.txt defines it; it
 # includes only the ROS-free sil_ros1.hpp and calls it when UVSWARM_SIL_ROS1 is defined).
 add_library(uvswarm_sil_ros1 STATIC sil_ros1.cpp)
-target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps uvswarm_ros_child)
+target_link_libraries(uvswarm_sil_ros1 PUBLIC uvswarm_sim PRIVATE uvswarm_ros_deps uvswarm_ros_child uvswarm_rosbag)
 target_include_directories(uvswarm_sil_ros1 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvswarm PRIVATE uvswarm_sil_ros1)
 target_compile_definitions(uvswarm PRIVATE UVSWARM_SIL_ROS1)

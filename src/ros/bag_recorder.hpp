@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "uvswarm/sim/simulator.hpp"
 
@@ -19,6 +20,9 @@ namespace uvswarm::ros1 {
 ///                               at its last step, id = perceived ID, in uavN/fcu (swarm_markers.hpp)
 ///   /uavN/uvswarm/markers       visualization_msgs/MarkerArray: neighbors, virtual particles,
 ///                               perceived obstacles, forces, in world (as uvswarm_swarm_node's)
+/// Under --sil ros1 the agents are in their nodes and the simulator calls no on_sample: the SIL
+/// link asks each node for its report at sampled_tick() and hands them to on_reports (the same
+/// messages, made by the same code: swarm_markers.hpp's agent_report).
 class BagRecorder : public sim::RunObserver {
  public:
   /// Creates `path`; throws std::runtime_error when it cannot.
@@ -27,6 +31,12 @@ class BagRecorder : public sim::RunObserver {
   ~BagRecorder() override;
   void on_trajectory(const sim::SimState& s) override;
   void on_sample(const sim::Simulator& sim) override;
+  /// The tick of the last on_trajectory (-1: none yet).
+  long sampled_tick() const;
+  /// Every agent's report (ros1::SilReport, in agent order) of the sample at t_s, written as
+  /// on_sample writes them. Instantiated for ros1::SilReport only (this header stays ROS-free).
+  template <class Report>
+  void on_reports(double t_s, const std::vector<Report>& reports);
   /// Finishes the bag; throws std::runtime_error on failure.
   void close();
 

@@ -19,6 +19,9 @@ find_path(UVSWARM_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEF
 find_path(UVSWARM_STD_MSGS_MSG_DIR Header.msg PATHS /usr/share/std_msgs/msg NO_DEFAULT_PATH)
 find_path(UVSWARM_GEOMETRY_MSGS_MSG_DIR Pose.msg PATHS /usr/share/geometry_msgs/msg NO_DEFAULT_PATH)
 find_path(UVSWARM_SENSOR_MSGS_MSG_DIR Image.msg PATHS /usr/share/sensor_msgs/msg NO_DEFAULT_PATH)
+# (ros-nav-msgs, ros-visualization-msgs: the SIL's reports for a bag, uvswarm_msgs/Report.)
+find_path(UVSWARM_NAV_MSGS_MSG_DIR Odometry.msg PATHS /usr/share/nav_msgs/msg NO_DEFAULT_PATH)
+find_path(UVSWARM_VISUALIZATION_MSGS_MSG_DIR MarkerArray.msg PATHS /usr/share/visualization_msgs/msg NO_DEFAULT_PATH)
 find_program(UVSWARM_ROSCORE roscore)
 find_program(UVSWARM_ROSBAG rosbag)  # `rosbag info` in the bag test
 find_program(UVSWARM_ROSLAUNCH roslaunch)  # the launch files' test
@@ -43,7 +46,8 @@ set(UVSWARM_ROS_FOUND OFF)
 set(UVSWARM_ROS_MISSING "")
 foreach(v roscpp_FOUND std_msgs_FOUND sensor_msgs_FOUND geometry_msgs_FOUND UVSWARM_ROS_PYTHON
           UVSWARM_GENCPP_SCRIPT UVSWARM_GENCPP_TEMPLATES UVSWARM_STD_MSGS_MSG_DIR
-          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_SENSOR_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG UVSWARM_ROSLAUNCH
+          UVSWARM_GEOMETRY_MSGS_MSG_DIR UVSWARM_SENSOR_MSGS_MSG_DIR
+          UVSWARM_NAV_MSGS_MSG_DIR UVSWARM_VISUALIZATION_MSGS_MSG_DIR UVSWARM_ROSCORE UVSWARM_ROSBAG UVSWARM_ROSLAUNCH
           UVSWARM_ROSBAG_STORAGE_LIBRARY UVSWARM_ROSBAG_INCLUDE_DIR)
   if(NOT ${v})
     list(APPEND UVSWARM_ROS_MISSING ${v})

@@ -3,6 +3,7 @@
 //
 //   in:  sensor_frame     uvswarm_msgs/SensorFrame: this UAV's sensors of one simulator tick
 //   out: command          uvswarm_msgs/Command: the answer to that frame, stamped with its tick
+//                         (with the agent's uvswarm_msgs/Report when the frame asks: --rosbag)
 //        ~dropped_frames  std_msgs/UInt64 (latched): frames dropped as bad input
 //        ~dropped_images  std_msgs/UInt64 (latched): UV images that could not be read (wrong encoding
 //                         or size); that camera's frame counts as lost, and the tick is answered
@@ -27,6 +28,7 @@
 #include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "scenario_params.hpp"
+#include "swarm_markers.hpp"
 #include "sil_convert.hpp"
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -76,7 +78,8 @@ agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
 
 class OnboardNode {
  public:
-  OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config) : onboard_(std::move(config)) {
+  OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config, int agent)
+      : agent_(agent), onboard_(std::move(config)) {
     command_pub_ = nh.advertise<ros1::SilCommand>("command", 10);
     dropped_pub_ = pnh.advertise<ros1::UInt64>("dropped_frames", 1, /*latch=*/true);
     dropped_images_pub_ = pnh.advertise<ros1::UInt64>("dropped_images", 1, /*latch=*/true);
@@ -120,6 +123,8 @@ class OnboardNode {
     const agent::Command& c = onboard_.step(frame_);
     const auto t2 = Clock::now();
     ros1::to_msg(c, sim::status_of(onboard_), static_cast<long>(m.tick), m.t_s, command_);
+    command_.report.resize(m.report ? 1 : 0);  // What the agent used, for the simulator's bag.
+    if (m.report) ros1::agent_report(onboard_, agent_, m.t_s, command_.report.front());
     command_.node_convert_s = std::chrono::duration<double>(t1 - t0).count();
     command_.node_step_s = std::chrono::duration<double>(t2 - t1).count();
     command_pub_.publish(command_);
@@ -132,6 +137,7 @@ class OnboardNode {
   }
 
   ros1::InlineCallbackQueue inline_queue_;  // Before frame_sub_: outlives it.
+  int agent_;                               // Its index in the scenario (names its frames: uavN/fcu).
   agent::Onboard onboard_;
   agent::SensorFrame frame_;  // Kept between frames: its containers keep their capacity.
   ros1::SilCommand command_;
@@ -146,7 +152,8 @@ class OnboardNode {
 
 int main(int argc, char** argv) {
   return uvswarm::ros1::node_main(argc, argv, "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    OnboardNode node(nh, pnh, resolve_config(pnh));
+    agent::AgentConfig config = resolve_config(pnh);
+    OnboardNode node(nh, pnh, std::move(config), pnh.param("agent", -1));
     ros::spin();
   });
 }

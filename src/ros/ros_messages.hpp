@@ -51,5 +51,6 @@ using MarkerArray = visualization_msgs::MarkerArray_<Allocator<void>>;
 // Software-in-the-loop (sil_convert.hpp).
 using SilFrame = uvswarm_msgs::SensorFrame_<Allocator<void>>;
 using SilCommand = uvswarm_msgs::Command_<Allocator<void>>;
+using SilReport = uvswarm_msgs::Report_<Allocator<void>>;  // --rosbag under SIL
 
 }  // namespace uvswarm::ros1

@@ -25,6 +25,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "bag_recorder.hpp"
 #include "child_process.hpp"
 #include "inline_queue.hpp"
 #include "ros_messages.hpp"
@@ -123,7 +124,8 @@ class LatencyHistogram {
 
 class Link final : public Ros1Link {
  public:
-  Link(const sim::Scenario& sc, const Ros1Options& o) : n_(sc.swarm.count), timeout_s_(o.answer_timeout_s), poll_(o.poll) {
+  Link(const sim::Scenario& sc, const Ros1Options& o)
+      : n_(sc.swarm.count), timeout_s_(o.answer_timeout_s), poll_(o.poll), bag_(o.bag) {
     namespace fs = std::filesystem;
     const std::string logs = o.out_dir + "/sil_logs";
     fs::create_directories(logs);
@@ -160,6 +162,7 @@ class Link final : public Ros1Link {
     clock_pub_ = nh_->advertise<Clock>("/clock", 10);
     frames_.resize(static_cast<std::size_t>(n_));
     answered_.assign(static_cast<std::size_t>(n_), -1);
+    reports_.resize(static_cast<std::size_t>(n_));
     published_.resize(static_cast<std::size_t>(n_));
     for (int i = 0; i < n_; ++i) {
       const std::string ns = "/uav" + std::to_string(i);
@@ -210,9 +213,11 @@ class Link final : public Ros1Link {
   void exchange(long tick, const std::vector<agent::SensorFrame>& frames, std::vector<agent::Command>& commands,
                 std::vector<sim::AgentStatus>& status) override {
     const auto t0 = steady::now();
+    const bool report = bag_ && bag_->sampled_tick() == tick;  // A bag sample: the agents report.
     {
       std::lock_guard<std::mutex> lock(mutex_);
       tick_ = tick;
+      report_ = report;
       commands_ = &commands;
       status_ = &status;
       answers_ = 0;
@@ -220,6 +225,7 @@ class Link final : public Ros1Link {
     for (int i = 0; i < n_; ++i) {
       const auto k = static_cast<std::size_t>(i);
       ros1::to_msg(frames[k], tick, frames_[k]);
+      frames_[k].report = report;
       bytes_ += ros::serialization::serializationLength(frames_[k]);
       {
         std::lock_guard<std::mutex> lock(mutex_);  // The answer may come before publish returns.
@@ -252,6 +258,7 @@ class Link final : public Ros1Link {
       }
       if (error_) throw std::runtime_error(*error_);
     }
+    if (report) bag_->on_reports(frames.front().t_s, reports_);
     // The tick's time once its exchange is done: the nodes take it in while the simulator steps the
     // world, not ahead of their frames.
     Clock clock;
@@ -291,6 +298,13 @@ class Link final : public Ros1Link {
       answered_cv_.notify_one();
       return;
     }
+    if (c.report.size() != (report_ ? 1u : 0u)) {
+      error_ = "uav" + std::to_string(i) + "'s command of tick " + std::to_string(tick_) + " has " + std::to_string(c.report.size()) +
+               " reports, not " + (report_ ? "the 1 the bag asked for" : "0");
+      answered_cv_.notify_one();
+      return;
+    }
+    if (report_) reports_[static_cast<std::size_t>(i)] = c.report.front();
     ros1::from_msg(c, (*commands_)[static_cast<std::size_t>(i)], (*status_)[static_cast<std::size_t>(i)]);
     answered_[static_cast<std::size_t>(i)] = tick_;
     if (++answers_ == n_) answered_cv_.notify_one();
@@ -309,6 +323,7 @@ class Link final : public Ros1Link {
   int n_;
   double timeout_s_;
   std::function<void()> poll_;
+  ros1::BagRecorder* bag_;
   std::unique_ptr<Child> roscore_;
   std::vector<std::unique_ptr<Child>> nodes_;
   ros1::InlineCallbackQueue inline_queue_;  // Outlives the subscriptions (declared before them).
@@ -323,6 +338,8 @@ class Link final : public Ros1Link {
   std::vector<ros1::SilFrame> frames_;  // Reused: no allocation per tick once sized.
   std::vector<long> answered_;          // Per UAV: the last tick answered.
   long tick_ = -1;
+  bool report_ = false;                   // This tick's frames ask for reports.
+  std::vector<ros1::SilReport> reports_;  // This tick's, per UAV (when report_).
   std::vector<agent::Command>* commands_ = nullptr;
   std::vector<sim::AgentStatus>* status_ = nullptr;
   std::optional<std::string> error_;

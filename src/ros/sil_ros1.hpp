@@ -12,6 +12,10 @@
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/sim/simulator.hpp"
 
+namespace uvswarm::ros1 {
+class BagRecorder;
+}
+
 namespace uvswarm::sil {
 
 struct Ros1Options {
@@ -25,6 +29,9 @@ struct Ros1Options {
   bool start_nodes = true;
   double connect_timeout_s = 60.0;       ///< Longest wait for every node to connect, s.
   std::function<void()> poll;            ///< Called while waiting (may throw: Ctrl-C).
+  /// --rosbag: at each of its samples (bag->sampled_tick()) the nodes answer with their agents'
+  /// reports, written into it (none: no reports asked). Must outlive the link.
+  ros1::BagRecorder* bag = nullptr;
 };
 
 /// Why the scenario cannot run under SIL (empty: it can). Not yet: the collision-avoidance

@@ -1,5 +1,6 @@
 #include "swarm_markers.hpp"
 
+#include <Eigen/Geometry>
 #include <cstdio>
 
 namespace uvswarm::ros1 {
@@ -106,6 +107,30 @@ void neighbor_poses(const agent::Onboard& onboard, const std::string& body_frame
     p.covariance.fill(0.0);
     for (int i = 3; i < 6; ++i) p.covariance[static_cast<std::size_t>(7 * i)] = kUnknownRotationVariance_rad2;
   }
+}
+
+geometry::Mat3 attitude_WB(double yaw_rad, const geometry::Mat3& R_HB) {
+  return Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()).toRotationMatrix() * R_HB;
+}
+
+void fill_odometry(double t_s, const std::string& child, const Vec3& p_W, const Vec3& v_W, const geometry::Mat3& R_WB,
+                   Odometry& m) {
+  m.header.stamp = ros::Time(t_s);
+  m.header.frame_id = "world";
+  m.child_frame_id = child;
+  put(p_W, m.pose.pose.position);
+  const Eigen::Quaterniond q(R_WB);
+  m.pose.pose.orientation.x = q.x(), m.pose.pose.orientation.y = q.y(), m.pose.pose.orientation.z = q.z(),
+  m.pose.pose.orientation.w = q.w();
+  put(Vec3(R_WB.transpose() * v_W), m.twist.twist.linear);
+}
+
+void agent_report(const agent::Onboard& onboard, int agent, double t_s, SilReport& out) {
+  const agent::OwnState& own = onboard.own();
+  const std::string body = "uav" + std::to_string(agent) + "/fcu";
+  fill_odometry(t_s, body, own.p_W, own.v_W, attitude_WB(own.yaw_rad, own.R_HB), out.estimated);
+  neighbor_poses(onboard, body, ros::Time(t_s), out.neighbors);
+  swarm_markers(onboard, "world", ros::Time(t_s), out.markers);
 }
 
 }  // namespace uvswarm::ros1

@@ -30,4 +30,18 @@ void swarm_markers(const agent::Onboard& onboard, const std::string& frame_id, c
 /// tracks carry none).
 void neighbor_poses(const agent::Onboard& onboard, const std::string& body_frame, const ros::Time& stamp, PoseArray& out);
 
+/// R_WB = Rz(yaw) R_HB.
+geometry::Mat3 attitude_WB(double yaw_rad, const geometry::Mat3& R_HB);
+
+/// An odometry at t_s: pose (p_W, R_WB) in `world`, the twist in `child` (REP 105: v_B = R_WB^T v_W),
+/// no covariance.
+void fill_odometry(double t_s, const std::string& child, const geometry::Vec3& p_W, const geometry::Vec3& v_W,
+                   const geometry::Mat3& R_WB, Odometry& out);
+
+/// What agent `agent` used at its step at t_s, as `uvswarm run --rosbag` records it: its own state
+/// (estimated odometry, child uavN/fcu), its model's neighbors (neighbor_poses, in uavN/fcu) and
+/// markers (swarm_markers, in world), all stamped t_s. In process (the recorder) and in the SIL
+/// node alike, so a bag under SIL holds the same bytes.
+void agent_report(const agent::Onboard& onboard, int agent, double t_s, SilReport& out);
+
 }  // namespace uvswarm::ros1

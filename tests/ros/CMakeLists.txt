@@ -55,9 +55,10 @@ target_compile_definitions(test_ros_sil PRIVATE
 add_dependencies(test_ros_sil uvswarm uvswarm_onboard_node)
 gtest_discover_tests(test_ros_sil WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-# `uvswarm run --rosbag`: rosbag info's topics and counts, and the bag read back (no roscore needed).
+# `uvswarm run --rosbag`: rosbag info's topics and counts, and the bag read back (no roscore
+# needed); under --sil ros1 (uvswarm starts a roscore on a free loopback port and the nodes).
 add_executable(test_ros_bag bag_test.cpp)
-target_link_libraries(test_ros_bag PRIVATE uvswarm_rosbag_deps yaml-cpp GTest::gtest GTest::gtest_main)
+target_link_libraries(test_ros_bag PRIVATE uvswarm_rosbag_deps uvswarm_ros_child yaml-cpp GTest::gtest GTest::gtest_main)
 target_include_directories(test_ros_bag PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
 target_compile_definitions(test_ros_bag PRIVATE
   UVSWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

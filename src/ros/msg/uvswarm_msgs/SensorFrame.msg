@@ -4,6 +4,7 @@
 std_msgs/Header header             # stamp: the tick's time (rounded to ns); frame_id: world
 uint64 tick                        # the simulator's base tick
 float64 t_s                        # tick * dt, s (exact)
+bool report                        # answer with the agent's Report (a bag samples this tick)
 geometry_msgs/Point own_p_W        # self-localization (kinematic level; unset at full flight), m
 geometry_msgs/Vector3 own_v_W      # m/s
 float64 own_yaw_rad
