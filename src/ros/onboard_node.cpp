@@ -9,7 +9,8 @@
 //                         or size); that camera's frame counts as lost, and the tick is answered
 //
 // Lockstep: every frame is answered by exactly one command, in the frame's tick and time; nothing
-// depends on the wall clock (the command carries the node's wall times only as diagnostics). The
+// depends on the wall clock (the command carries the node's wall times only as diagnostics). Under
+// /use_sim_time its ROS time is its last frame's time: it takes no /clock (docs/ros.md, "Speed"). The
 // agent's configuration is resolved exactly as the simulator does (sim::agent_config) from
 // ~scenario (a scenario file), ~agent (its index), ~seed (a string: a 64-bit seed; empty: the
 // file's), the scenario keys of the sections dt, swarm, perception and flight as parameters of their
@@ -109,6 +110,7 @@ class OnboardNode {
     }
     last_tick_ = m.tick;
     last_t_s_ = m.t_s;
+    if (ros::Time::isSimTime()) ros::Time::setNow(ros1::stamp_of(m.t_s));  // For its logs' stamps and throttles.
     const auto t0 = Clock::now();
     ros1::from_msg(m, frame_);
     for (std::size_t c = 0; c < m.uv.size(); ++c)
@@ -151,7 +153,14 @@ class OnboardNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return uvswarm::ros1::node_main(argc, argv, "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  // No /clock: under /use_sim_time roscpp would subscribe it, and each tick's clock message would wake
+  // two of the node's threads (receiving, then the internal queue's) for nothing the agent uses. The
+  // frames carry the time; roscpp's own subscription goes to a topic nobody publishes.
+  std::vector<char*> args(argv, argv + argc);
+  char no_clock[] = "/clock:=unused_clock";
+  args.push_back(no_clock);
+  int args_n = static_cast<int>(args.size());
+  return uvswarm::ros1::node_main(args_n, args.data(), "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     agent::AgentConfig config = resolve_config(pnh);
     OnboardNode node(nh, pnh, std::move(config), pnh.param("agent", -1));
     ros::spin();

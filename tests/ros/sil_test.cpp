@@ -10,9 +10,11 @@
 // OnboardNode: the node alone, fed by hand: each good frame answered once with its tick; frames whose
 // tick or time go back, or whose time is not finite, dropped and counted, and the node goes on; a
 // bad parameter (also a scenario key as a parameter): exit 2 with one line; an unreadable UV image
-// counted, its tick still answered.
+// counted, its tick still answered; under /use_sim_time its ROS time is its frames', not /clock's.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <rosgraph_msgs/Log.h>
 
 #include <unistd.h>
 
@@ -537,6 +539,71 @@ TEST_F(OnboardNode, ABadParameterIsOneLineAndExit2) {
   EXPECT_NE(key_log.find("uvswarm_onboard_node: ~swarm/model/max_speed (-1): 'swarm.model.max_speed' must be > 0, got -1"),
             std::string::npos)
       << key_log;
+}
+
+// Under /use_sim_time the node takes its ROS time from its frames and subscribes no /clock (whose
+// messages would wake two of its threads every tick): the master lists no /clock subscription of it,
+// and the stamp of its throttled warning is the last good frame's time, not the 100 s on /clock.
+TEST_F(OnboardNode, UnderSimTimeItsTimeIsItsFramesAndItTakesNoClock) {
+  using Log = rosgraph_msgs::Log_<ros1::Allocator<void>>;
+  using ClockMsg = rosgraph_msgs::Clock_<ros1::Allocator<void>>;
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  ros::param::set("/use_sim_time", true);
+  NodeTopics topics(nh, "/uav1", "dropped_frames");
+  std::mutex mutex;
+  std::vector<Log> warnings;
+  ros::Subscriber rosout = nh.subscribe<Log>("/rosout", 100, [&](const boost::shared_ptr<const Log>& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (m->name == "/uav1/onboard" && m->level == Log::WARN) warnings.push_back(*m);
+  });
+  ros::Publisher clock = nh.advertise<ClockMsg>("/clock", 1, /*latch=*/true);
+  ClockMsg c;
+  c.clock = ros::Time(100.0);
+  clock.publish(c);
+  ros::param::set("/uav1/onboard/scenario", std::string(UVSWARM_SOURCE_DIR "/scenarios/open_4.yaml"));
+  ros::param::set("/uav1/onboard/agent", 1);
+  ros::param::set("/uav1/onboard/set", std::vector<std::string>{"perception.neighbors.model=ideal", "perception.obstacles.model=known",
+                                                                "flight.model=kinematic"});
+  Child node({UVSWARM_ONBOARD_NODE, "__ns:=/uav1", "__name:=onboard"}, (tmp_ / "node_time.log").string());
+  ASSERT_TRUE(wait_for([&] { return topics.connected() && topics.counter() == 0; }, 15s)) << read_all(tmp_ / "node_time.log");
+  ros::param::set("/use_sim_time", false);  // The other tests' nodes: wall time, as before.
+  // The master's subscriptions: /clock's subscribers are not the node.
+  XmlRpc::XmlRpcValue request, response, payload;
+  request[0] = ros::this_node::getName();
+  ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));
+  bool node_takes_clock = false, listed = false;
+  for (int k = 0; k < payload[1].size(); ++k) {
+    const std::string topic = payload[1][k][0];
+    for (int n = 0; n < payload[1][k][1].size(); ++n) {
+      const std::string who = payload[1][k][1][n];
+      if (who != "/uav1/onboard") continue;
+      listed = listed || topic == "/uav1/sensor_frame";
+      node_takes_clock = node_takes_clock || topic == "/clock";
+    }
+  }
+  EXPECT_TRUE(listed);  // The listing does show the node's subscriptions.
+  EXPECT_FALSE(node_takes_clock);
+  const auto frame = [](long tick, double t_s) {
+    agent::SensorFrame f;
+    f.t_s = t_s;
+    f.own.p_W = {1.0, 2.0, 5.0};
+    ros1::SilFrame m;
+    ros1::to_msg(f, tick, m);
+    return m;
+  };
+  topics.frames.publish(frame(200, 2.0));  // Good: the node's time is now 2 s.
+  ASSERT_TRUE(wait_for([&] { return topics.commands().size() == 1; }, 15s));
+  topics.frames.publish(frame(150, 2.5));  // A tick that goes back: dropped, with a warning.
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return !warnings.empty();
+  }, 15s)) << read_all(tmp_ / "node_time.log");
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(warnings.front().header.stamp, ros::Time(2.0));
+  EXPECT_NE(warnings.front().msg.find("dropped the frame of tick 150"), std::string::npos) << warnings.front().msg;
+  EXPECT_TRUE(node.running());
 }
 
 }  // namespace
