@@ -1,5 +1,6 @@
 <!-- One UAV of a swarm beside the MRS UAV system (docs/ros.md, README): in the UAV's namespace,
-     uvswarm_uvdar_node (UV camera images to the neighbors' tracks on uvdar/filteredPoses) and
+     uvswarm_uvdar_node (UV camera images and the UAV's odometry to the neighbors' tracks on
+     uvdar/filteredPoses, in the odometry's frame) and
      uvswarm_swarm_node (those tracks, the 2D laser and the UAV's odometry to the swarming velocity
      on control_manager/velocity_reference, with RViz markers on uvswarm/markers).
      Needs ROS_PACKAGE_PATH to hold the directory of the built nodes (build/bin, whose package.xml
@@ -31,6 +32,8 @@
       <param name="own_id" value="$(arg own_id)"/>
       <param name="calibration_file" value="$(arg calibration_file)"/>
       <param name="body_frame" value="$(arg uav_name)/fcu"/>
+      <!-- Its tracks in the odometry's frame (as uvdar_core's filter): each fix placed with the odometry. -->
+      <remap from="odometry" to="$(arg odometry)"/>
     </node>
 
     <node pkg="uvswarm" type="uvswarm_swarm_node" name="uvswarm" output="screen">

@@ -4,7 +4,8 @@
 // manager flies the velocity. Conversion and timing only.
 //
 //   in:  odometry                             nav_msgs/Odometry: the own state (pose in W, twist in the child frame)
-//        uvdar/filteredPoses                  mrs_msgs/PoseWithCovarianceArrayStamped: tracked neighbors in B
+//        uvdar/filteredPoses                  mrs_msgs/PoseWithCovarianceArrayStamped: tracked neighbors in W
+//                                             (frame_id the odometry's) or B (any other frame_id)
 //        scan                                 sensor_msgs/LaserScan: the 2D laser (its frame L = B)
 //        goal                                 mrs_msgs/ReferenceStamped: a new goal in W (replaces the goals)
 //   out: control_manager/velocity_reference   mrs_msgs/VelocityReferenceStamped: the swarming velocity in W
@@ -23,6 +24,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -154,6 +156,8 @@ class SwarmNode {
     }
     last_odom_t_s_ = t_s;
     last_R_HB_ = own.R_HB;
+    history_.push_back({t_s, own.p_W, own.yaw_rad});
+    while (history_.front().t_s < t_s - kHistory_s) history_.pop_front();
     frame_.t_s = t_s;
     frame_.own = own;
     const double model_t_s = onboard_.trace().t_s;
@@ -172,7 +176,11 @@ class SwarmNode {
     markers_pub_.publish(markers_);
   }
 
-  // Tracks: positions in B, taken to H with the latest own tilt; placed at their stamp onboard.
+  // Tracks in B (any frame but the odometry's: uvswarm_uvdar_node without odometry), taken to H
+  // with the latest own tilt; or in W (the odometry's frame: uvdar_core's, uvswarm_uvdar_node's
+  // with odometry), taken to H relative to the own pose at their stamp as the onboard loop will
+  // place them back (agent::OwnStateStage::own_at: the latest at or before it). Placed at their
+  // stamp onboard.
   void on_poses(const ros1::PoseArray& m) {
     const double t_s = m.header.stamp.toSec();
     if (t_s <= last_poses_t_s_) return drop("a neighbor message", t_s, "a stamp not after the previous one's");
@@ -182,12 +190,20 @@ class SwarmNode {
       if (p.id > static_cast<std::uint64_t>(std::numeric_limits<int>::max()))
         return drop("a neighbor message", t_s, "an id beyond " + std::to_string(std::numeric_limits<int>::max()));
     }
+    const bool in_W = !frame_id_.empty() && std::string(m.header.frame_id.c_str()) == frame_id_;
+    const OwnPose* own = nullptr;
+    if (in_W) {
+      for (auto it = history_.rbegin(); it != history_.rend() && !own; ++it)
+        if (it->t_s <= t_s + 1e-9) own = &*it;
+      if (!own) own = &history_.front();  // Older than the history: its oldest, as own_at.
+    }
     last_poses_t_s_ = t_s;
     frame_.neighbors_updated = true;
     frame_.neighbors.clear();
     for (const auto& p : m.poses) {
-      const Vec3 p_B(p.pose.position.x, p.pose.position.y, p.pose.position.z);
-      frame_.neighbors.push_back({static_cast<int>(p.id), last_R_HB_ * p_B, t_s});
+      const Vec3 x(p.pose.position.x, p.pose.position.y, p.pose.position.z);
+      const Vec3 p_H = in_W ? Vec3(geometry::yaw_matrix(own->yaw_rad).transpose() * (x - own->p_W)) : Vec3(last_R_HB_ * x);
+      frame_.neighbors.push_back({static_cast<int>(p.id), p_H, t_s});
     }
   }
 
@@ -243,6 +259,13 @@ class SwarmNode {
   agent::Onboard onboard_;
   agent::SensorFrame frame_;            // The next step's input: what came since the last odometry.
   Mat3 last_R_HB_ = Mat3::Identity();   // The latest own tilt (for the tracks' B -> H).
+  struct OwnPose {
+    double t_s;    // the odometry's stamp, s
+    Vec3 p_W;      // m
+    double yaw_rad;
+  };
+  static constexpr double kHistory_s = 2.0;  // Own poses kept for tracks in W (their stamps lag), s.
+  std::deque<OwnPose> history_;              // The accepted odometry's, oldest first.
   double last_odom_t_s_ = -1e300, last_poses_t_s_ = -1e300, last_scan_t_s_ = -1e300;  // Latest accepted stamps, s.
   std::uint64_t dropped_ = 0;
   ros1::MarkerArray markers_;

@@ -3,21 +3,27 @@
 // Conversion and timing only; detection, decoding, ranging and tracking are the library's.
 //
 //   in:  uvdar_bluefox/<camera>/image_raw   sensor_msgs/Image, mono8, the calibration's size
+//        odometry                           nav_msgs/Odometry: the UAV's own pose in W (~use_odometry)
 //   out: uvdar/points_seen_<camera>         uvdar_core/ImagePointsWithFloatStamped, value = peak [0..255]
 //        uvdar/blinkers_seen_<camera>       the same type, value = decoded blink ID (-1: none yet)
 //        uvdar/measuredPoses                mrs_msgs/PoseWithCovarianceArrayStamped, fixes in B
-//        uvdar/filteredPoses                the same type, confirmed tracks in B
+//        uvdar/filteredPoses                the same type, confirmed tracks in W (in B without odometry)
 //        ~dropped_images                    std_msgs/UInt64 (latched): images dropped as bad input
+//        ~dropped_odometry                  std_msgs/UInt64 (latched): odometry dropped as bad input
 //
 // Time is the images' stamps: fixes are taken at ~rate_hz of stamp time after a camera's frame,
 // so the node gives the same output whether fed live, from a bag or faster than real time.
-// Frames: the poses are the neighbors' centres in the observer's body frame B (FLU) named by
-// ~body_frame. Without odometry (not subscribed yet) the track filter runs in B: right for an
-// observer that does not rotate or accelerate much between fixes.
+// Frames: fixes are the neighbors' centres in the observer's body frame B (FLU) named by
+// ~body_frame. The track filter runs in the odometry's frame W, as uvdar_core's: each fix placed
+// with the odometry at its stamp (p_W + R_WB p_B), so the filter's constant-velocity model sees
+// the neighbor's motion, not the observer's. With ~use_odometry false it runs in B: right only for
+// an observer that neither turns nor accelerates much between fixes.
 #include <ros/ros.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <stdexcept>
 #include <string>
@@ -40,6 +46,7 @@ using ros1::PoseArray;
 using ros1::PoseIdentified;
 
 constexpr double kUnknownRotationVariance_rad2 = 1e6;  // The poses carry no orientation estimate.
+constexpr double kOdometryHistory_s = 2.0;  // Odometry kept for placing fixes (their stamps lag the newest).
 
 // What the node is configured with (ROS parameters of its private namespace).
 struct NodeConfig {
@@ -51,7 +58,9 @@ struct NodeConfig {
   int own_id = -1;                           // ~own_id: this UAV's own blink ID (-1: none).
   int threshold = -1;                        // ~threshold: detector threshold, gray levels (-1: default).
   double rate_hz = 10.0;                     // ~rate_hz: fixes per second of stamp time.
-  std::string body_frame = "fcu";            // ~body_frame: frame_id of the poses.
+  std::string body_frame = "fcu";            // ~body_frame: frame_id of the fixes.
+  bool use_odometry = true;                  // ~use_odometry: filter in the odometry's frame W.
+  double odometry_timeout_s = 0.5;           // ~odometry_timeout: longest age of the odometry placing a fix, s.
 };
 
 // A list parameter: a list of strings (launch files, rosparam), or one string "a,b" / "[a, b]"
@@ -85,11 +94,14 @@ NodeConfig read_config(const ros::NodeHandle& pnh) {
   pnh.getParam("threshold", c.threshold);
   pnh.getParam("rate_hz", c.rate_hz);
   pnh.getParam("body_frame", c.body_frame);
+  pnh.getParam("use_odometry", c.use_odometry);
+  pnh.getParam("odometry_timeout", c.odometry_timeout_s);
   if (c.cameras.empty()) throw world::InputError("~cameras: at least one camera");
   if (!c.calibration_files.empty() && c.calibration_files.size() != c.cameras.size())
     throw world::InputError("~calibration_files: " + std::to_string(c.calibration_files.size()) + " files for " +
                             std::to_string(c.cameras.size()) + " cameras");
   if (!(c.rate_hz > 0.0)) throw world::InputError("~rate_hz: must be > 0");
+  if (!(c.odometry_timeout_s > 0.0)) throw world::InputError("~odometry_timeout: must be > 0");
   return c;
 }
 
@@ -164,9 +176,17 @@ class UvdarNode {
     measured_pub_ = nh.advertise<PoseArray>("uvdar/measuredPoses", 10);
     filtered_pub_ = nh.advertise<PoseArray>("uvdar/filteredPoses", 10);
     dropped_pub_ = pnh.advertise<ros1::UInt64>("dropped_images", 1, /*latch=*/true);
-    publish_dropped();
-    ROS_INFO("uvswarm_uvdar_node: %zu cameras, %dx%d px, fixes at %.1f Hz", config_.cameras.size(),
-             pipeline_.config().camera.width_px, pipeline_.config().camera.height_px, config_.rate_hz);
+    publish_count(dropped_pub_, dropped_);
+    if (config_.use_odometry) {
+      dropped_odometry_pub_ = pnh.advertise<ros1::UInt64>("dropped_odometry", 1, /*latch=*/true);
+      publish_count(dropped_odometry_pub_, dropped_odometry_);
+      odometry_sub_ = nh.subscribe<ros1::Odometry>("odometry", 100, [this](const boost::shared_ptr<const ros1::Odometry>& m) {
+        on_odometry(*m);
+      });
+    }
+    ROS_INFO("uvswarm_uvdar_node: %zu cameras, %dx%d px, fixes at %.1f Hz, tracks in %s", config_.cameras.size(),
+             pipeline_.config().camera.width_px, pipeline_.config().camera.height_px, config_.rate_hz,
+             config_.use_odometry ? "the odometry's frame" : "B (no odometry)");
   }
 
  private:
@@ -191,7 +211,7 @@ class UvdarNode {
       ++dropped_;
       ROS_WARN_THROTTLE(1.0, "uvswarm_uvdar_node: dropped an image of camera %s: %s (%llu dropped so far)",
                         name.c_str(), why.c_str(), static_cast<unsigned long long>(dropped_));
-      publish_dropped();
+      publish_count(dropped_pub_, dropped_);
       return;
     }
     const double t_s = img.header.stamp.toSec();
@@ -231,16 +251,68 @@ class UvdarNode {
     }
   }
 
-  // Fixes of every decoded neighbor, then the tracks they update (both in B).
+  // The own pose, for placing fixes in W. Bad odometry is dropped, counted and logged.
+  void on_odometry(const ros1::Odometry& m) {
+    const double t_s = m.header.stamp.toSec();
+    const auto& p = m.pose.pose.position;
+    const auto& q = m.pose.pose.orientation;
+    const std::string frame(m.header.frame_id.c_str());
+    std::string why;
+    if (!std::isfinite(p.x + p.y + p.z + q.x + q.y + q.z + q.w)) why = "a pose that is not finite";
+    else if (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12) why = "a zero quaternion";
+    else if (!odometry_.empty() && t_s <= odometry_.back().t_s) why = "a stamp not after the previous one's";
+    else if (!odometry_frame_.empty() && frame != odometry_frame_) why = "frame '" + frame + "', the odometry's is '" + odometry_frame_ + "'";
+    if (!why.empty()) {
+      ++dropped_odometry_;
+      ROS_WARN_THROTTLE(1.0, "uvswarm_uvdar_node: dropped an odometry message at %.3f s: %s (%llu dropped so far)", t_s, why.c_str(),
+                        static_cast<unsigned long long>(dropped_odometry_));
+      publish_count(dropped_odometry_pub_, dropped_odometry_);
+      return;
+    }
+    if (odometry_frame_.empty()) odometry_frame_ = frame;
+    const Eigen::Quaterniond q_WB(q.w, q.x, q.y, q.z);
+    odometry_.push_back({t_s, geometry::Vec3(p.x, p.y, p.z), q_WB.normalized().toRotationMatrix()});
+    while (odometry_.front().t_s < t_s - kOdometryHistory_s) odometry_.pop_front();
+  }
+
+  struct OwnPose {
+    double t_s;           // stamp, s
+    geometry::Vec3 p_W;   // position of B in W, m
+    geometry::Mat3 R_WB;  // attitude of B in W
+  };
+
+  // As the onboard software places its fixes (agent::OwnStateStage::own_at): the latest pose at or
+  // before t_s, if it is at most ~odometry_timeout older; otherwise none.
+  const OwnPose* pose_at(double t_s) const {
+    for (auto it = odometry_.rbegin(); it != odometry_.rend(); ++it)
+      if (it->t_s <= t_s + 1e-9) return t_s - it->t_s <= config_.odometry_timeout_s ? &*it : nullptr;
+    return nullptr;
+  }
+
+  // Fixes of every decoded neighbor (in B), then the tracks they update (in W, or in B without odometry).
   void publish_poses(const ros::Time& stamp) {
     PoseArray measured;
     measured.header.stamp = stamp;
     measured.header.frame_id.assign(config_.body_frame.c_str());
     PoseArray filtered = measured;
+    if (config_.use_odometry) filtered.header.frame_id.assign(odometry_frame_.c_str());
     for (const uvdar::NeighborFix& fx : pipeline_.measure()) {
       measured.poses.push_back(pose_of(fx.id, fx.fix.p_B, fx.fix.cov_B));
       const geometry::Vec3 bearing_B = fx.fix.markers == 1 ? fx.fix.p_B : geometry::Vec3::Zero();
-      filter_.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3, bearing_B);
+      if (!config_.use_odometry) {
+        filter_.update(fx.id, fx.fix.p_B, fx.fix.cov_B, fx.t_s, fx.fix.markers >= 3, bearing_B);
+        continue;
+      }
+      const OwnPose* own = pose_at(fx.t_s);
+      if (!own) {
+        ++fixes_without_odometry_;
+        ROS_WARN_THROTTLE(1.0, "uvswarm_uvdar_node: no odometry at most %.2f s before the fix at %.3f s: it updates no track (%llu so far)",
+                          config_.odometry_timeout_s, fx.t_s, static_cast<unsigned long long>(fixes_without_odometry_));
+        continue;
+      }
+      const geometry::Mat3& R = own->R_WB;
+      filter_.update(fx.id, own->p_W + R * fx.fix.p_B, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3,
+                     R * bearing_B);
     }
     filter_.prune(stamp.toSec());
     for (const uvdar::NeighborTrack& t : filter_.tracks())
@@ -249,10 +321,10 @@ class UvdarNode {
     filtered_pub_.publish(filtered);
   }
 
-  void publish_dropped() {
+  static void publish_count(ros::Publisher& pub, std::uint64_t count) {
     ros1::UInt64 m;
-    m.data = dropped_;
-    dropped_pub_.publish(m);
+    m.data = count;
+    pub.publish(m);
   }
 
   NodeConfig config_;
@@ -261,9 +333,13 @@ class UvdarNode {
   std::vector<double> last_t_s_;  // Stamp of each camera's latest accepted frame, s (-1: none).
   double next_fix_t_s_ = -1.0;    // Stamp time of the next fixes, s (-1: at the first frame).
   std::uint64_t dropped_ = 0;     // Images dropped as bad input, all cameras.
+  std::deque<OwnPose> odometry_;  // The last kOdometryHistory_s of good odometry, oldest first.
+  std::string odometry_frame_;    // W: the first good odometry's frame (empty: none yet).
+  std::uint64_t dropped_odometry_ = 0, fixes_without_odometry_ = 0;
   std::vector<ros::Publisher> points_pub_, blinkers_pub_;
   std::vector<ros::Subscriber> image_sub_;
-  ros::Publisher measured_pub_, filtered_pub_, dropped_pub_;
+  ros::Subscriber odometry_sub_;
+  ros::Publisher measured_pub_, filtered_pub_, dropped_pub_, dropped_odometry_pub_;
 };
 
 }  // namespace

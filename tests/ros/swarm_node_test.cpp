@@ -1,6 +1,6 @@
 // uvswarm_swarm_node against a roscore of the test's own on loopback (docs/ros.md), fed by hand:
-// odometry, a neighbor track, a laser scan of a trunk and a goal give a swarming velocity in the
-// odometry's frame and markers of what the model saw; bad input (a NaN-filled scan, odometry in an
+// odometry, a neighbor track (in B, or in the odometry's frame W), a laser scan of a trunk and a goal
+// give a swarming velocity in the odometry's frame and markers of what the model saw; bad input (a NaN-filled scan, odometry in an
 // unknown frame, stamps that go back, a goal in another frame) is dropped and counted and the node
 // goes on; a bad parameter is one line and exit 2.
 #include <gtest/gtest.h>
@@ -69,10 +69,10 @@ ros1::LaserScan laser_scan(double t_s, const lidar::LaserScan& s) {
   return m;
 }
 
-ros1::PoseArray track(double t_s, int id, const geometry::Vec3& p_B) {
+ros1::PoseArray track(double t_s, int id, const geometry::Vec3& p_B, const char* frame = "uav1/fcu") {
   ros1::PoseArray m;
   m.header.stamp = ros::Time(t_s);
-  m.header.frame_id = "uav1/fcu";
+  m.header.frame_id = frame;
   auto& p = m.poses.emplace_back();
   p.id = static_cast<std::uint64_t>(id);
   p.pose.position.x = p_B.x(), p.pose.position.y = p_B.y(), p.pose.position.z = p_B.z();
@@ -237,6 +237,31 @@ TEST_F(SwarmNode, TracksScanAndGoalGiveTheSwarmingVelocityAndMarkers) {
   for (const auto& k : m.markers) arrows += k.ns == "forces" && k.type == ros1::Marker::ARROW;
 
   EXPECT_EQ(arrows, 3);
+  EXPECT_EQ(dropped_, 0);
+}
+
+// A track in the odometry's frame (uvdar_core's tracks, uvswarm_uvdar_node's with odometry) is a
+// position in W: heading north and moving east 1 m between two model steps, the observer sees a
+// neighbor at (1, 8, 5) in W, stamped mid-way; the model's neighbor marker is there, not where the
+// same numbers taken as B would put it ((-7, 3): 10 m off).
+TEST_F(SwarmNode, TracksInTheOdometrysFrameArePositionsInW) {
+  constexpr double kYaw = 1.5707963267948966;
+  start({{"swarm/goal", {1.0, 22.0, 5.0}}}, {{"swarm/goal_radius", 2.0}});
+  const auto at = [](int k) { return geometry::Vec3(1.0 + 0.1 * k, 2.0, 5.0); };
+  step(1.0, at(0), kYaw, true);
+  for (int k = 1; k <= 5; ++k) step(1.0 + 0.01 * k, at(k), kYaw, false);
+  poses_pub_.publish(track(1.05, 4, {1.0, 8.0, 5.0}, kFrame));
+  std::this_thread::sleep_for(100ms);
+  for (int k = 6; k < 10; ++k) step(1.0 + 0.01 * k, at(k), kYaw, false);
+  step(1.1, at(10), kYaw, true);
+  ASSERT_TRUE(wait_for([this] { std::lock_guard<std::mutex> l(mutex_); return markers_.size() >= 2; }));
+  std::lock_guard<std::mutex> lock(mutex_);
+  const ros1::Marker* nb = find(markers_.back(), "neighbors", ros1::Marker::SPHERE_LIST);
+  ASSERT_NE(nb, nullptr);
+  ASSERT_EQ(nb->points.size(), 1u);
+  EXPECT_NEAR(nb->points[0].x, 1.0, 0.05);
+  EXPECT_NEAR(nb->points[0].y, 8.0, 0.05);
+  EXPECT_NEAR(nb->points[0].z, 5.0, 0.05);
   EXPECT_EQ(dropped_, 0);
 }
 

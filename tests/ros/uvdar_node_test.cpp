@@ -1,8 +1,9 @@
 // uvswarm_uvdar_node against a roscore of its own on loopback: the 11 real UV images of
 // ../shared/data/uvdar-real published as sensor_msgs/Image give 48 points each (the detector's
 // real-data test: tests/uvdar/detector_test.cpp), and bad images are dropped and counted while the
-// node keeps running. roscore and the node are stopped after every test, also when one fails
-// (RAII; and each child gets SIGTERM if this process dies).
+// node keeps running. A rendered neighbor gives fixes in B and tracks: in B without odometry, in the
+// odometry's frame W with it (bad odometry dropped and counted). roscore and the node are stopped
+// after every test, also when one fails (RAII; and each child gets SIGTERM if this process dies).
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -16,6 +17,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -116,9 +118,6 @@ class UvdarNodeTest : public ::testing::Test {
     if (!std::filesystem::exists(kRealDir + "/bluefox_fisheye_uv_markers_test/image_01.jpg"))
       GTEST_SKIP() << "real UVDAR images not found in " << kRealDir << " (../shared absent)";
     ASSERT_TRUE(master_up_) << "roscore did not come up on " << uri_;
-    node_ = std::make_unique<Child>(std::vector<std::string>{
-        UVSWARM_UVDAR_NODE, "_cameras:=[left]", "_own_body_mask:=false",
-        "_calibration_file:=" + kRealDir + "/calib_results_bf_uv_fe.txt"}, (ros_home_ / "node.log").string());
     nh_ = std::make_unique<ros::NodeHandle>();
     spinner_ = std::make_unique<ros::AsyncSpinner>(1);
     spinner_->start();
@@ -136,6 +135,16 @@ class UvdarNodeTest : public ::testing::Test {
     dropped_sub_ = nh_->subscribe<uvswarm::ros1::UInt64>(
         "uvswarm_uvdar_node/dropped_images", 5,
         [this](const boost::shared_ptr<const uvswarm::ros1::UInt64>& m) { dropped_ = static_cast<long>(m->data); });
+    ASSERT_NO_FATAL_FAILURE(start_node("_use_odometry:=false"));  // The tracks in B.
+  }
+
+  // (Re)starts the node with one extra option and waits until it is connected.
+  void start_node(const std::string& option) {
+    node_.reset();
+    dropped_ = -1;
+    node_ = std::make_unique<Child>(std::vector<std::string>{
+        UVSWARM_UVDAR_NODE, "_cameras:=[left]", "_own_body_mask:=false",
+        "_calibration_file:=" + kRealDir + "/calib_results_bf_uv_fe.txt", option}, (ros_home_ / "node.log").string());
     ASSERT_TRUE(wait_for([this] {
       return pub_.getNumSubscribers() > 0 && points_sub_.getNumPublishers() > 0 &&
              blinkers_sub_.getNumPublishers() > 0 && poses_sub_.getNumPublishers() > 0 &&
@@ -245,25 +254,23 @@ TEST_F(UvdarNodeTest, BadImagesAreDroppedCountedAndTheNodeGoesOn) {
   EXPECT_TRUE(node_->running());
 }
 
-// A neighbor blinking ID 5, 3 m to the left (in the left camera's view, level, yaw 0), rendered
-// into 1.5 s of 60 fps frames by the simulator's renderer: once decoded, the node's fixes and
-// tracks give ID 5 near the truth, with a positive-definite position covariance.
-TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
+// A neighbor blinking `id` at target_B in the observer's B (level, in the left camera's view),
+// rendered by the simulator's renderer into 1.5 s of 60 fps frames from stamp t0_s (seeded: the same
+// frames every run).
+std::vector<Image> rendered_neighbor(int id, const uvswarm::geometry::Vec3& target_B, double t0_s) {
   using namespace uvswarm;
   const uvdar::OcamModel camera = uvdar::load_ocam_model(kRealDir + "/calib_results_bf_uv_fe.txt");
   const uvdar::CameraMount left = uvdar::camera_rig("three").front();
-  ASSERT_EQ(left.name, "left");
   const uvdar::LedLayout layout = uvdar::quadrotor_layout();
   const uvdar::Codebook book = uvdar::binary_codebook();
   const uvdar::RenderParams params = uvdar::default_render_params();
   world::Rng seed_rng(1, 0, 100), rng(1, 0, 101);
   const uvdar::Renderer renderer(params, seed_rng);
-  constexpr int kId = 5;
-  const geometry::Vec3 target_B(0.0, 3.0, 0.0);  // truth, observer's B, m
   std::vector<std::uint8_t> frame;
+  std::vector<Image> images;
   for (int k = 0; k < 90; ++k) {
     std::vector<uvdar::Blob> blobs;
-    if (book.bit(kId, k)) {
+    if (book.bit(id, k)) {
       for (const uvdar::Led& led : layout.leds) {
         const geometry::Vec3 p_B = target_B + led.p_B;  // target level with yaw 0: its B is ours shifted
         const geometry::Vec3 to_lens = left.t_BC_m - p_B;
@@ -275,15 +282,28 @@ TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
       }
     }
     renderer.render(blobs, {}, nullptr, rng, frame);
-    Image img;
-    img.header.stamp = ros::Time(200.0 + k / book.bit_rate_hz);
+    Image& img = images.emplace_back();
+    img.header.stamp = ros::Time(t0_s + k / book.bit_rate_hz);
     img.width = static_cast<std::uint32_t>(params.width_px);
     img.height = static_cast<std::uint32_t>(params.height_px);
     img.encoding = "mono8";
     img.step = img.width;
     img.data.assign(frame.begin(), frame.end());
-    ASSERT_TRUE(publish_and_wait(img)) << "frame " << k;
   }
+  return images;
+}
+
+// A neighbor blinking ID 5, 3 m to the left (in the left camera's view, level, yaw 0), rendered
+// into 1.5 s of 60 fps frames by the simulator's renderer: once decoded, the node's fixes and
+// tracks give ID 5 near the truth, with a positive-definite position covariance. No odometry
+// (_use_odometry:=false): the tracks are in B too.
+TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
+  using namespace uvswarm;
+  ASSERT_EQ(uvdar::camera_rig("three").front().name, "left");
+  constexpr int kId = 5;
+  const geometry::Vec3 target_B(0.0, 3.0, 0.0);  // truth, observer's B, m
+  const std::vector<Image> images = rendered_neighbor(kId, target_B, 200.0);
+  for (std::size_t k = 0; k < images.size(); ++k) ASSERT_TRUE(publish_and_wait(images[k])) << "frame " << k;
   ASSERT_TRUE(wait_for([this] {
     std::lock_guard<std::mutex> lock(poses_mutex_);
     return !filtered_.empty() && !filtered_.back().poses.empty();
@@ -308,6 +328,66 @@ TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
   check(*last_measured, "measuredPoses");
   check(filtered_.back(), "filteredPoses");
   EXPECT_EQ(dropped_.load(), 0);
+}
+
+// The node with odometry (its default): the same rendered neighbor seen by an observer at
+// (10, 20, 5) m in W, heading +90 deg (north), so the neighbor 3 m to its left is at (7, 20, 5) m in
+// W. Fixes stay in B; tracks are in the odometry's frame at the neighbor's W position. Odometry
+// with a NaN, in another frame or with a stamp going back is dropped and counted, and the good
+// odometry still places the fixes.
+TEST_F(UvdarNodeTest, WithOdometryTracksAreInTheOdometrysFrame) {
+  using namespace uvswarm;
+  // (Its default; given, since SetUp's node left _use_odometry:=false on the parameter server.)
+  ASSERT_NO_FATAL_FAILURE(start_node("_use_odometry:=true"));
+  using Odometry = uvswarm::ros1::Odometry;
+  ros::Publisher odometry = nh_->advertise<Odometry>("odometry", 200);
+  std::atomic<long> dropped_odometry{-1};
+  ros::Subscriber dropped_sub = nh_->subscribe<uvswarm::ros1::UInt64>(
+      "uvswarm_uvdar_node/dropped_odometry", 5,
+      [&](const boost::shared_ptr<const uvswarm::ros1::UInt64>& m) { dropped_odometry = static_cast<long>(m->data); });
+  ASSERT_TRUE(wait_for([&] { return odometry.getNumSubscribers() > 0 && dropped_odometry == 0; }, 10s))
+      << odometry.getNumSubscribers() << " " << dropped_odometry << node_->log_tail(20);
+  const geometry::Vec3 p_WB(10.0, 20.0, 5.0), target_B(0.0, 3.0, 0.0), target_W(7.0, 20.0, 5.0);
+  const auto odom = [&](double t_s, const char* frame, double x) {
+    Odometry m;
+    m.header.stamp = ros::Time(t_s);
+    m.header.frame_id = frame;
+    m.child_frame_id = "uav1/fcu";
+    m.pose.pose.position.x = x, m.pose.pose.position.y = p_WB.y(), m.pose.pose.position.z = p_WB.z();
+    m.pose.pose.orientation.z = std::sin(M_PI / 4), m.pose.pose.orientation.w = std::cos(M_PI / 4);  // yaw +90 deg
+    return m;
+  };
+  // 10 Hz over the frames' 1.5 s, then the bad ones (each after the good stream, so only it is bad).
+  for (int k = 0; k <= 16; ++k) odometry.publish(odom(200.0 + 0.1 * k, "uav1/local_origin", p_WB.x()));
+  odometry.publish(odom(150.0, "uav1/local_origin", p_WB.x()));                               // A stamp going back.
+  odometry.publish(odom(202.0, "uav1/local_origin", std::numeric_limits<double>::quiet_NaN()));  // Not finite.
+  odometry.publish(odom(203.0, "uav1/gps_origin", p_WB.x()));                                 // Another frame.
+  ASSERT_TRUE(wait_for([&] { return dropped_odometry == 3; }, 10s)) << dropped_odometry;
+  const std::vector<Image> images = rendered_neighbor(5, target_B, 200.0);
+  for (std::size_t k = 0; k < images.size(); ++k) ASSERT_TRUE(publish_and_wait(images[k])) << "frame " << k;
+  ASSERT_TRUE(wait_for([this] {
+    std::lock_guard<std::mutex> lock(poses_mutex_);
+    return !filtered_.empty() && !filtered_.back().poses.empty();
+  }, 5s)) << "no confirmed track";
+  std::lock_guard<std::mutex> lock(poses_mutex_);
+  const auto position = [](const PoseArray& a) {
+    const auto& p = a.poses.at(0).pose.position;
+    return geometry::Vec3(p.x, p.y, p.z);
+  };
+  const auto last_measured = std::find_if(measured_.rbegin(), measured_.rend(), [](const PoseArray& a) { return !a.poses.empty(); });
+  ASSERT_NE(last_measured, measured_.rend()) << "no fix";
+  EXPECT_EQ(std::string(last_measured->header.frame_id.c_str()), "fcu");
+  EXPECT_LT((position(*last_measured) - target_B).norm(), 0.5) << position(*last_measured).transpose();
+  const PoseArray& tracks = filtered_.back();
+  ASSERT_EQ(tracks.poses.size(), 1u);
+  EXPECT_EQ(tracks.poses[0].id, 5u);
+  EXPECT_EQ(std::string(tracks.header.frame_id.c_str()), "uav1/local_origin");
+  // As accurate as in B (the ranging's 0.23 m at 3 m); in B the track would be near (0, 3, 0), 11 m off.
+  EXPECT_LT((position(tracks) - target_W).norm(), 0.5) << position(tracks).transpose();
+  // The covariance turned with the observer: in B the range (y) is the uncertain axis, in W it is x.
+  EXPECT_GT(tracks.poses[0].covariance[0], tracks.poses[0].covariance[7]);
+  EXPECT_EQ(dropped_odometry.load(), 3);
+  EXPECT_TRUE(node_->running());
 }
 
 }  // namespace
