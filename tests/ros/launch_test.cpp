@@ -124,6 +124,21 @@ TEST_F(LaunchFiles, UvdarSwarmComesUpAgainstARoscoreOnLoopback) {
   EXPECT_TRUE(names.count("/uav2/control_manager/velocity_reference")) << launch.log_tail(20);
   EXPECT_TRUE(names.count("/uav2/uvdar/filteredPoses"));
   EXPECT_TRUE(names.count("/uav2/uvswarm/markers"));
+  // The MRS UAV system's topics (docs/ros.md lists the sources they were checked against): who
+  // subscribes what, from the master.
+  XmlRpc::XmlRpcValue request, response, payload;
+  request[0] = ros::this_node::getName();
+  ASSERT_TRUE(ros::master::execute("getSystemState", request, response, payload, true));
+  std::set<std::pair<std::string, std::string>> subscribed;  // (topic, node)
+  for (int k = 0; k < payload[1].size(); ++k)
+    for (int n = 0; n < payload[1][k][1].size(); ++n)
+      subscribed.insert({std::string(payload[1][k][0]), std::string(payload[1][k][1][n])});
+  EXPECT_TRUE(subscribed.count({"/uav2/estimation_manager/odom_main", "/uav2/uvswarm"}));
+  EXPECT_TRUE(subscribed.count({"/uav2/estimation_manager/odom_main", "/uav2/uvdar"}));  // Its tracks in W.
+  EXPECT_TRUE(subscribed.count({"/uav2/rplidar/scan", "/uav2/uvswarm"}));
+  EXPECT_TRUE(subscribed.count({"/uav2/uvdar/filteredPoses", "/uav2/uvswarm"}));
+  for (const char* camera : {"left", "right", "back"})
+    EXPECT_TRUE(subscribed.count({std::string("/uav2/uvdar_bluefox/") + camera + "/image_raw", "/uav2/uvdar"})) << camera;
   launch.stop();
   ros::shutdown();
 }
