@@ -158,6 +158,15 @@ class Link final : public Ros1Link {
       }
     }
     nh_ = std::make_unique<ros::NodeHandle>();
+    // A roscore of ours: its rosout reads /use_sim_time once, as it starts, and would then take every
+    // tick's /clock for nothing (two thread wake-ups each). Set it once rosout is up.
+    if (roscore_) {
+      const auto end = steady::now() + std::chrono::seconds(10);
+      for (std::vector<std::string> nodes; steady::now() < end; std::this_thread::sleep_for(std::chrono::milliseconds(20))) {
+        if (ros::master::getNodes(nodes) && std::find(nodes.begin(), nodes.end(), "/rosout") != nodes.end()) break;
+        if (o.poll) o.poll();
+      }
+    }
     ros::param::set("/use_sim_time", true);
     clock_pub_ = nh_->advertise<Clock>("/clock", 10);
     frames_.resize(static_cast<std::size_t>(n_));

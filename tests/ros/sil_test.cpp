@@ -371,6 +371,34 @@ TEST_F(SilRun, PointsAndLidarAgainstARunningRoscoreWhichStaysUp) {
   EXPECT_FALSE(fs::exists(tmp_ / "sil/sil_logs/roscore.log"));
 }
 
+// During a run on a roscore uvswarm started, /clock is published and nobody takes it: the onboard
+// nodes take their time from their frames, and /use_sim_time is set only once roscore's rosout is up
+// (it reads it as it starts), so no process wakes for each tick's clock. Seen from the master
+// (getSystemState, by XML-RPC) while the run goes.
+TEST_F(SilRun, NoProcessTakesTheClockOnARoscoreItStarted) {
+  std::vector<std::string> argv = kRun;
+  argv.back() = "duration=60";
+  argv.insert(argv.end(), {"--set", "perception.neighbors.model=ideal", "--set", "perception.obstacles.model=known", "--set",
+                           "flight.model=kinematic", "--out", (tmp_ / "clock").string(), "--sil", "ros1"});
+  Child run(argv, (tmp_ / "clock.log").string());
+  // "pub /clock ..." and "sub /clock ..." lines, from the master of the run.
+  const std::string query = std::string("/usr/bin/python3 -c \"import xmlrpc.client as x; s = x.ServerProxy('http://127.0.0.1:") +
+                            std::to_string(port_) +
+                            "').getSystemState('/test')[2]; [print(k, t, ' '.join(n)) for k, l in (('pub', s[0]), ('sub', s[1])) "
+                            "for t, n in l if t == '/clock']\" 2>/dev/null";
+  std::string clock;
+  const auto published = [&] {
+    int status = 0;
+    clock = uvswarm::ros1::test::output_of(query, status);
+    return clock.find("pub /clock /uvswarm_sim") != std::string::npos;
+  };
+  ASSERT_TRUE(wait_for(published, 60s)) << clock << read_all(tmp_ / "clock.log");
+  std::this_thread::sleep_for(500ms);  // Every node connected and stepping.
+  ASSERT_TRUE(published());
+  EXPECT_EQ(clock.find("sub /clock"), std::string::npos) << clock;
+  run.stop();
+}
+
 // --- The node alone, against a roscore of the test's own. ---
 
 class OnboardNode : public ::testing::Test {
