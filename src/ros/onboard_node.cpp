@@ -3,12 +3,14 @@
 //
 //   in:  sensor_frame     uvswarm_msgs/SensorFrame: this UAV's sensors of one simulator tick
 //   out: command          uvswarm_msgs/Command: the answer to that frame, stamped with its tick
+//                         (with the agent's uvswarm_msgs/Report when the frame asks: --rosbag)
 //        ~dropped_frames  std_msgs/UInt64 (latched): frames dropped as bad input
 //        ~dropped_images  std_msgs/UInt64 (latched): UV images that could not be read (wrong encoding
 //                         or size); that camera's frame counts as lost, and the tick is answered
 //
 // Lockstep: every frame is answered by exactly one command, in the frame's tick and time; nothing
-// depends on the wall clock (the command carries the node's wall times only as diagnostics). The
+// depends on the wall clock (the command carries the node's wall times only as diagnostics). Under
+// /use_sim_time its ROS time is its last frame's time: it takes no /clock (docs/ros.md, "Speed"). The
 // agent's configuration is resolved exactly as the simulator does (sim::agent_config) from
 // ~scenario (a scenario file), ~agent (its index), ~seed (a string: a 64-bit seed; empty: the
 // file's), the scenario keys of the sections dt, swarm, perception and flight as parameters of their
@@ -27,6 +29,7 @@
 #include "node_main.hpp"
 #include "ros_messages.hpp"
 #include "scenario_params.hpp"
+#include "swarm_markers.hpp"
 #include "sil_convert.hpp"
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/sim/scenario.hpp"
@@ -76,7 +79,8 @@ agent::AgentConfig resolve_config(const ros::NodeHandle& pnh) {
 
 class OnboardNode {
  public:
-  OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config) : onboard_(std::move(config)) {
+  OnboardNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, agent::AgentConfig config, int agent)
+      : agent_(agent), onboard_(std::move(config)) {
     command_pub_ = nh.advertise<ros1::SilCommand>("command", 10);
     dropped_pub_ = pnh.advertise<ros1::UInt64>("dropped_frames", 1, /*latch=*/true);
     dropped_images_pub_ = pnh.advertise<ros1::UInt64>("dropped_images", 1, /*latch=*/true);
@@ -106,6 +110,7 @@ class OnboardNode {
     }
     last_tick_ = m.tick;
     last_t_s_ = m.t_s;
+    if (ros::Time::isSimTime()) ros::Time::setNow(ros1::stamp_of(m.t_s));  // For its logs' stamps and throttles.
     const auto t0 = Clock::now();
     ros1::from_msg(m, frame_);
     for (std::size_t c = 0; c < m.uv.size(); ++c)
@@ -120,6 +125,8 @@ class OnboardNode {
     const agent::Command& c = onboard_.step(frame_);
     const auto t2 = Clock::now();
     ros1::to_msg(c, sim::status_of(onboard_), static_cast<long>(m.tick), m.t_s, command_);
+    command_.report.resize(m.report ? 1 : 0);  // What the agent used, for the simulator's bag.
+    if (m.report) ros1::agent_report(onboard_, agent_, m.t_s, command_.report.front());
     command_.node_convert_s = std::chrono::duration<double>(t1 - t0).count();
     command_.node_step_s = std::chrono::duration<double>(t2 - t1).count();
     command_pub_.publish(command_);
@@ -132,6 +139,7 @@ class OnboardNode {
   }
 
   ros1::InlineCallbackQueue inline_queue_;  // Before frame_sub_: outlives it.
+  int agent_;                               // Its index in the scenario (names its frames: uavN/fcu).
   agent::Onboard onboard_;
   agent::SensorFrame frame_;  // Kept between frames: its containers keep their capacity.
   ros1::SilCommand command_;
@@ -145,8 +153,16 @@ class OnboardNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return uvswarm::ros1::node_main(argc, argv, "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    OnboardNode node(nh, pnh, resolve_config(pnh));
+  // No /clock: under /use_sim_time roscpp would subscribe it, and each tick's clock message would wake
+  // two of the node's threads (receiving, then the internal queue's) for nothing the agent uses. The
+  // frames carry the time; roscpp's own subscription goes to a topic nobody publishes.
+  std::vector<char*> args(argv, argv + argc);
+  char no_clock[] = "/clock:=unused_clock";
+  args.push_back(no_clock);
+  int args_n = static_cast<int>(args.size());
+  return uvswarm::ros1::node_main(args_n, args.data(), "uvswarm_onboard_node", [](ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    agent::AgentConfig config = resolve_config(pnh);
+    OnboardNode node(nh, pnh, std::move(config), pnh.param("agent", -1));
     ros::spin();
   });
 }
