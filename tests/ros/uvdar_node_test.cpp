@@ -171,6 +171,15 @@ class UvdarNodeTest : public ::testing::Test {
     return wait_for([&] { return points_.has(t) && blinkers_.has(t); }, 10s);
   }
 
+  // Publishes the frames one by one (each answered before the next), then waits for a confirmed track.
+  void publish_until_tracked(const std::vector<Image>& images) {
+    for (std::size_t k = 0; k < images.size(); ++k) ASSERT_TRUE(publish_and_wait(images[k])) << "frame " << k;
+    ASSERT_TRUE(wait_for([this] {
+      std::lock_guard<std::mutex> lock(poses_mutex_);
+      return !filtered_.empty() && !filtered_.back().poses.empty();
+    }, 5s)) << "no confirmed track";
+  }
+
   static inline std::string uri_;
   static inline std::filesystem::path ros_home_;
   static inline Child* roscore_ = nullptr;
@@ -302,12 +311,7 @@ TEST_F(UvdarNodeTest, RenderedNeighborGivesFixesAndTracks) {
   ASSERT_EQ(uvdar::camera_rig("three").front().name, "left");
   constexpr int kId = 5;
   const geometry::Vec3 target_B(0.0, 3.0, 0.0);  // truth, observer's B, m
-  const std::vector<Image> images = rendered_neighbor(kId, target_B, 200.0);
-  for (std::size_t k = 0; k < images.size(); ++k) ASSERT_TRUE(publish_and_wait(images[k])) << "frame " << k;
-  ASSERT_TRUE(wait_for([this] {
-    std::lock_guard<std::mutex> lock(poses_mutex_);
-    return !filtered_.empty() && !filtered_.back().poses.empty();
-  }, 5s)) << "no confirmed track";
+  ASSERT_NO_FATAL_FAILURE(publish_until_tracked(rendered_neighbor(kId, target_B, 200.0)));
   std::lock_guard<std::mutex> lock(poses_mutex_);
   const auto check = [&](const PoseArray& a, const char* what) {
     ASSERT_EQ(a.poses.size(), 1u) << what;
@@ -363,12 +367,7 @@ TEST_F(UvdarNodeTest, WithOdometryTracksAreInTheOdometrysFrame) {
   odometry.publish(odom(202.0, "uav1/local_origin", std::numeric_limits<double>::quiet_NaN()));  // Not finite.
   odometry.publish(odom(203.0, "uav1/gps_origin", p_WB.x()));                                 // Another frame.
   ASSERT_TRUE(wait_for([&] { return dropped_odometry == 3; }, 10s)) << dropped_odometry;
-  const std::vector<Image> images = rendered_neighbor(5, target_B, 200.0);
-  for (std::size_t k = 0; k < images.size(); ++k) ASSERT_TRUE(publish_and_wait(images[k])) << "frame " << k;
-  ASSERT_TRUE(wait_for([this] {
-    std::lock_guard<std::mutex> lock(poses_mutex_);
-    return !filtered_.empty() && !filtered_.back().poses.empty();
-  }, 5s)) << "no confirmed track";
+  ASSERT_NO_FATAL_FAILURE(publish_until_tracked(rendered_neighbor(5, target_B, 200.0)));
   std::lock_guard<std::mutex> lock(poses_mutex_);
   const auto position = [](const PoseArray& a) {
     const auto& p = a.poses.at(0).pose.position;
