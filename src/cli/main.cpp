@@ -5,6 +5,8 @@
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <sched.h>
+
 #include <csignal>
 
 #include <atomic>
@@ -50,7 +52,12 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int) { g_interrupted = true; }
 struct Interrupted {};
 
-int default_threads() { return std::max(1u, std::thread::hardware_concurrency()); }
+// The CPUs this process may run on (a batch job's allocation, taskset), else the machine's.
+int default_threads() {
+  cpu_set_t cpus;
+  if (sched_getaffinity(0, sizeof cpus, &cpus) == 0 && CPU_COUNT(&cpus) > 0) return CPU_COUNT(&cpus);
+  return std::max(1u, std::thread::hardware_concurrency());
+}
 
 // Hands every output to each observer, in order.
 class TeeObserver : public sim::RunObserver {
