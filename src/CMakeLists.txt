@@ -84,7 +84,7 @@ add_library(uvswarm_sim
 target_link_libraries(uvswarm_sim PUBLIC uvswarm_agent uvswarm_uvdar_sim uvswarm_lidar_sim uvswarm_flight_sim uvswarm_world uvswarm_yaml nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(uvswarm_sim SYSTEM PRIVATE ${SPECTRA_INCLUDE_DIR})
 
-add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp)
+add_executable(uvswarm cli/main.cpp cli/output_dir.cpp cli/figure_data.cpp cli/shard.cpp)
 # OpenCV only here (reading image files for `uvdar-detect`), never in the libraries.
 target_link_libraries(uvswarm PRIVATE uvswarm_sim uvswarm_uvdar CLI11::CLI11 opencv_core opencv_imgcodecs)
 target_include_directories(uvswarm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -25,6 +25,7 @@
 #include "figure_data.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
+#include "shard.hpp"
 #include "view.hpp"
 #include "uvswarm/sim/family.hpp"
 #include "uvswarm/sim/lidar_eval.hpp"
@@ -256,20 +257,17 @@ GridAxis parse_grid(const std::string& text) {
   return axis;
 }
 
-std::string csv_cell(const nlohmann::ordered_json& v) {
-  if (v.is_null()) return "";
-  if (v.is_string()) {
-    const std::string s = v.get<std::string>();
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
-    std::string quoted = "\"";
-    for (char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return quoted + "\"";
-  }
-  return v.dump();
+// Writes DIR/shard.json when the run is a shard (shard.hpp).
+void write_shard_record(const std::string& dir, const std::string& command, const nlohmann::ordered_json& identity,
+                        const Shard& shard, std::size_t runs, const std::vector<std::string>& header,
+                        const std::vector<TableRow>& rows, const std::vector<std::size_t>& kept) {
+  if (!shard.on) return;
+  write_text(dir + "/shard.json", shard_record(command, identity, shard, runs, header, rows, kept).dump(1) + "\n");
 }
 
 int cmd_sweep(const std::string& scenario, std::string out, const std::vector<std::string>& grids,
-              const std::string& seeds_text, const std::vector<std::string>& sets, bool quiet, int jobs) {
+              const std::string& seeds_text, const std::vector<std::string>& sets, bool quiet, int jobs,
+              const Shard& shard) {
   std::vector<GridAxis> axes;
   for (const auto& g : grids) axes.push_back(parse_grid(g));
   const std::vector<std::uint64_t> seeds = parse_seeds(seeds_text);
@@ -295,6 +293,10 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
       idx[a] = 0;
     }
   }
+  check_shard_size(shard, jobs_list.size(), "runs of this sweep");
+  std::vector<std::size_t> mine;  // This shard's runs (all of them unsharded).
+  for (std::size_t k = 0; k < jobs_list.size(); ++k)
+    if (shard.has(k)) mine.push_back(k);
   if (out.empty()) out = "results/sweep-" + jobs_list.front().scenario.name;
   StagedDir dir(out);
 
@@ -303,41 +305,40 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
   ProgressBar bar("sweep", quiet);
   std::mutex bar_mutex;
   const auto worker = [&] {
-    for (std::size_t k; !g_interrupted && (k = next++) < jobs_list.size();) {
+    for (std::size_t w; !g_interrupted && (w = next++) < mine.size();) {
+      const std::size_t k = mine[w];
       results[k] = simulate(jobs_list[k].scenario, 1, nullptr);
       const std::size_t d = ++done;
       std::lock_guard<std::mutex> lock(bar_mutex);
-      bar.update(static_cast<double>(d) / jobs_list.size(),
-                 std::to_string(d) + "/" + std::to_string(jobs_list.size()) + " runs");
+      bar.update(static_cast<double>(d) / mine.size(), std::to_string(d) + "/" + std::to_string(mine.size()) + " runs");
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(jobs_list.size()))); ++t) pool.emplace_back(worker);
+  for (int t = 0; t < std::max(1, std::min<int>(jobs, static_cast<int>(mine.size()))); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (g_interrupted) throw Interrupted{};
   bar.finish();
 
-  std::string csv;
-  for (const auto& a : axes) csv += a.key + ",";
-  csv += "seed";
-  // The summary's own "seed" is the sweep's seed column already.
-  const auto summary_fields = [](const nlohmann::ordered_json& j) {
-    std::vector<std::pair<std::string, nlohmann::ordered_json>> flat;
-    sim::flatten_json(j, "", flat);
-    std::erase_if(flat, [](const auto& kv) { return kv.first == "seed"; });
-    return flat;
-  };
-  for (const auto& [k, v] : summary_fields(results.front())) csv += "," + k;
-  csv += "\n";
-  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
-    for (const auto& v : jobs_list[k].values) csv += csv_cell(v) + ",";
-    csv += std::to_string(jobs_list[k].seed);
-    for (const auto& [key, v] : summary_fields(results[k])) csv += "," + csv_cell(v);
-    csv += "\n";
+  // sweep.csv: the grid keys, seed, then the summary fields.
+  std::vector<std::string> header;
+  for (const auto& a : axes) header.push_back(a.key);
+  header.push_back("seed");
+  std::vector<TableRow> rows;
+  for (std::size_t k : mine) {
+    TableRow row{k, {}, summary_cells(results[k]), results[k]["min_uav_distance_m"]};
+    for (const auto& v : jobs_list[k].values) row.lead.push_back(csv_cell(v));
+    row.lead.push_back(std::to_string(jobs_list[k].seed));
+    rows.push_back(std::move(row));
   }
-  write_text(dir.path() + "/sweep.csv", csv);
+  write_text(dir.path() + "/sweep.csv", table_csv(header, rows));
+  const nlohmann::ordered_json identity = {{"scenario", scenario}, {"scenario_fnv1a64", file_digest(scenario)},
+                                           {"grid", grids}, {"seeds", seeds_text}, {"set", sets}};
+  write_shard_record(dir.path(), "sweep", identity, shard, jobs_list.size(), header, rows, {});
   dir.commit();
-  if (!quiet) {
+  if (!quiet && shard.on) {
+    std::printf("shard %s: %zu of %zu runs -> %s/sweep.csv (join the shards: uvswarm merge DIR... --out DIR)\n",
+                shard.label().c_str(), mine.size(), jobs_list.size(), out.c_str());
+  } else if (!quiet) {
     // One line per grid point: the collisions and the spread of the minimum distance over seeds.
     std::printf("%zu runs -> %s/sweep.csv\n", jobs_list.size(), out.c_str());
     for (std::size_t k = 0; k < jobs_list.size(); k += seeds.size()) {
@@ -364,14 +365,14 @@ int cmd_sweep(const std::string& scenario, std::string out, const std::vector<st
 
 // `campaign`: N scenarios drawn from a family file, each run once (sim/family.hpp). Writes
 // DIR/campaign.csv, DIR/draws/NNN.yaml and DIR/runs/NNN/ for the 3 draws with the smallest
-// minimum distance.
+// minimum distance. A shard runs its own draws and writes their files and its own 3 closest.
 constexpr int kMaxDrawAttempts = 50;
-constexpr std::size_t kKeptRuns = 3;
 
 int cmd_campaign(const std::string& family_path, std::string out, int n_draws, std::uint64_t seed,
-                 const std::vector<std::string>& sets, bool quiet, int jobs) {
+                 const std::vector<std::string>& sets, bool quiet, int jobs, const Shard& shard) {
   sim::Family family = sim::load_family(family_path);
-  // Every draw is built and validated before anything runs; a draw that cannot be built is redrawn.
+  // Every draw is built and validated before anything runs, in every shard alike; a draw that
+  // cannot be built is redrawn.
   struct Job {
     sim::Draw draw;
     int attempts = 0;
@@ -390,19 +391,22 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
       } catch (const sim::DrawFailure& e) {
         why = e.what();
       }
-      ++redraws;
-      ++redraw_reasons[why];
+      if (shard.has(static_cast<std::size_t>(k))) ++redraws, ++redraw_reasons[why];
       if (attempt + 1 >= kMaxDrawAttempts)
         throw world::InputError(family.file + ":1:1: draw " + std::to_string(k) + " could not be built in " +
                                 std::to_string(kMaxDrawAttempts) + " attempts (the last: " + why +
                                 "): widen the family's ranges");
     }
   }
+  check_shard_size(shard, jobs_list.size(), "draws");
+  std::vector<std::size_t> mine;  // This shard's draws (all of them unsharded).
+  for (std::size_t k = 0; k < jobs_list.size(); ++k)
+    if (shard.has(k)) mine.push_back(k);
   if (out.empty()) out = "results/campaign-" + family.name;
   StagedDir dir(out);
   std::filesystem::create_directories(dir.path() + "/draws");
   char name[24];
-  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
+  for (std::size_t k : mine) {
     std::snprintf(name, sizeof name, "%03zu", k);
     write_text(dir.path() + "/draws/" + name + ".yaml", jobs_list[k].draw.yaml);
   }
@@ -421,24 +425,28 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
     for (auto& t : pool) t.join();
     if (g_interrupted) throw Interrupted{};
   };
-  std::vector<std::size_t> all(jobs_list.size());
-  for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
-  run_parallel(all, [&](std::size_t k) {
+  run_parallel(mine, [&](std::size_t k) {
     results[k] = simulate(jobs_list[k].draw.scenario, 1, nullptr);
     const std::size_t d = ++done;
     std::lock_guard<std::mutex> lock(bar_mutex);
-    bar.update(static_cast<double>(d) / static_cast<double>(jobs_list.size() + kKeptRuns),
-               std::to_string(d) + "/" + std::to_string(jobs_list.size()) + " draws");
+    bar.update(static_cast<double>(d) / static_cast<double>(mine.size() + kKeptRuns),
+               std::to_string(d) + "/" + std::to_string(mine.size()) + " draws");
   });
 
+  // campaign.csv: draw, attempts, seed, the drawn values, then every summary field (seed aside).
+  std::vector<std::string> header = {"draw", "attempts", "seed"};
+  for (const auto& [key, v] : jobs_list.front().draw.values) header.push_back("draw." + key);
+  std::vector<TableRow> rows;
+  for (std::size_t k : mine) {
+    const sim::Draw& d = jobs_list[k].draw;
+    TableRow row{k, {std::to_string(k), std::to_string(jobs_list[k].attempts), std::to_string(d.scenario.seed)},
+                 summary_cells(results[k]), results[k]["min_uav_distance_m"]};
+    for (const auto& [key, v] : d.values) row.lead.push_back(sim::format_drawn(v));
+    rows.push_back(std::move(row));
+  }
+
   // The closest draws again, recorded (runs are deterministic: the same summary comes out).
-  const auto min_distance = [&](std::size_t k) {
-    const auto& v = results[k]["min_uav_distance_m"];
-    return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
-  };
-  std::vector<std::size_t> order = all;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return min_distance(a) < min_distance(b); });
-  order.resize(std::min(kKeptRuns, order.size()));
+  const std::vector<std::size_t> order = closest_rows(rows);
   run_parallel(order, [&](std::size_t k) {
     char run_name[24];
     std::snprintf(run_name, sizeof run_name, "%03zu", k);
@@ -452,41 +460,22 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
     write_text(run_dir + "/world.json", sim::world_json(sc).dump(1) + "\n");
     std::lock_guard<std::mutex> lock(bar_mutex);
     const std::size_t d = ++done;
-    bar.update(static_cast<double>(d) / static_cast<double>(jobs_list.size() + order.size()),
+    bar.update(static_cast<double>(d) / static_cast<double>(mine.size() + order.size()),
                "recording the closest draws");
   });
   bar.finish();
 
-  // campaign.csv: draw, attempts, seed, the drawn values, then every summary field (seed aside).
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::pair<std::string, nlohmann::ordered_json>>> flat(results.size());
-  for (std::size_t k = 0; k < results.size(); ++k) {
-    sim::flatten_json(results[k], "", flat[k]);
-    std::erase_if(flat[k], [](const auto& kv) { return kv.first == "seed"; });
-    for (const auto& [key, v] : flat[k])
-      if (std::find(columns.begin(), columns.end(), key) == columns.end()) columns.push_back(key);
-  }
-  std::string csv = "draw,attempts,seed";
-  for (const auto& [key, v] : jobs_list.front().draw.values) csv += ",draw." + key;
-  for (const auto& c : columns) csv += "," + c;
-  csv += "\n";
-  for (std::size_t k = 0; k < jobs_list.size(); ++k) {
-    const sim::Draw& d = jobs_list[k].draw;
-    csv += std::to_string(k) + "," + std::to_string(jobs_list[k].attempts) + "," + std::to_string(d.scenario.seed);
-    for (const auto& [key, v] : d.values) csv += "," + sim::format_drawn(v);
-    for (const auto& c : columns) {
-      const auto it = std::find_if(flat[k].begin(), flat[k].end(), [&](const auto& kv) { return kv.first == c; });
-      csv += "," + (it == flat[k].end() ? std::string() : csv_cell(it->second));
-    }
-    csv += "\n";
-  }
-  write_text(dir.path() + "/campaign.csv", csv);
+  write_text(dir.path() + "/campaign.csv", table_csv(header, rows));
+  const nlohmann::ordered_json identity = {{"family", family_path}, {"family_fnv1a64", file_digest(family_path)},
+                                           {"draws", n_draws}, {"seed", seed}, {"set", sets}};
+  write_shard_record(dir.path(), "campaign", identity, shard, jobs_list.size(), header, rows, order);
   dir.commit();
 
   if (!quiet) {
     int contacts_uav = 0, contacts_obs = 0, contacts_ground = 0, draws_with_contact = 0, all_goals = 0, above_15 = 0, above_10 = 0;
     std::vector<double> mins;
-    for (const auto& r : results) {
+    for (std::size_t k : mine) {
+      const auto& r = results[k];
       const int cu = r["collisions"]["uav_uav"].get<int>(), co = r["collisions"]["uav_obstacle"].get<int>(),
                 cg = r["collisions"]["uav_ground"].get<int>();
       contacts_uav += cu, contacts_obs += co, contacts_ground += cg;
@@ -499,8 +488,13 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
     }
     std::sort(mins.begin(), mins.end());
     const auto pct = [&](double q) { return mins[static_cast<std::size_t>(std::floor(q * (mins.size() - 1)))]; };
-    const auto n = static_cast<double>(results.size());
-    std::printf("%s: %zu draws (%d redrawn", family.name.c_str(), results.size(), redraws);
+    const auto n = static_cast<double>(mine.size());
+    const auto min_distance = [&](std::size_t k) {
+      const auto& v = results[k]["min_uav_distance_m"];
+      return v.is_null() ? std::numeric_limits<double>::infinity() : v.get<double>();
+    };
+    if (shard.on) std::printf("shard %s of ", shard.label().c_str());
+    std::printf("%s: %zu draws (%d redrawn", family.name.c_str(), mine.size(), redraws);
     for (const auto& [why, c] : redraw_reasons) std::printf("; %d: %s", c, why.c_str());
     std::printf(") -> %s/campaign.csv\n", out.c_str());
     std::printf("  contacts: %d UAV-UAV, %d UAV-obstacle, %d UAV-ground (%d draws with a contact)\n", contacts_uav,
@@ -513,6 +507,7 @@ int cmd_campaign(const std::string& family_path, std::string out, int n_draws, s
     for (std::size_t k : order) std::printf(" %s/runs/%03zu (%.2f m)", out.c_str(), k, min_distance(k));
     std::printf("\n  replay one: uvswarm view %s/runs/%03zu   rerun one: uvswarm run %s/draws/%03zu.yaml\n",
                 out.c_str(), order.front(), out.c_str(), order.front());
+    if (shard.on) std::printf("  join the shards: uvswarm merge DIR... --out DIR\n");
   }
   return kExitOk;
 }
@@ -690,6 +685,8 @@ int main(int argc, char** argv) {
       "      --set perception.neighbors.sigma_r=0.3 --set perception.neighbors.sigma_azimuth=0.05\n"
       "  uvswarm sweep scenarios/forest_9.yaml --grid perception.neighbors.sigma_r=0,0.5,1,2 --seeds 1..5\n"
       "  uvswarm campaign scenarios/families/forest.yaml --draws 40 --out results/campaign-forest\n"
+      "  uvswarm sweep scenarios/open_4.yaml --seeds 1..40 --shard 0/4 --out s/0   # ... 3/4, then:\n"
+      "  uvswarm merge s/0 s/1 s/2 s/3 --out results/sweep-open_4\n"
       "  uvswarm uvdar-detect image_01.jpg image_02.jpg --threshold 40\n"
       "  uvswarm uvdar-eval --out results/uvdar_eval --seed 1\n"
       "  uvswarm lidar-eval --out results/lidar_eval --seed 1\n"
@@ -732,6 +729,9 @@ int main(int argc, char** argv) {
   sweep->add_option("--out", out, "Output directory (default: results/sweep-<scenario name>)");
   sweep->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
   sweep->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  std::string shard_text;
+  sweep->add_option("--shard", shard_text, "Run only part I of N (0 <= I < N): the runs k with k % N == I; writes "
+                                           "DIR/shard.json too, for `uvswarm merge`");
 
   std::string family_path, campaign_seed = "1";
   int draws = 40;
@@ -744,11 +744,23 @@ int main(int argc, char** argv) {
   campaign->add_option("--out", out, "Output directory (default: results/campaign-<family name>); replaced whole on success");
   campaign->add_option("--jobs", jobs, "Runs in parallel")->check(CLI::Range(1, 256));
   campaign->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  campaign->add_option("--shard", shard_text, "Run only part I of N (0 <= I < N): the draws k with k % N == I; "
+                                              "writes their files, its own 3 closest runs and DIR/shard.json");
   campaign->footer("\nWrites campaign.csv (one row per draw: draw, attempts, seed, the drawn values as draw.*, then every\n"
                    "summary field), draws/NNN.yaml (each drawn scenario, runnable with `uvswarm run`) and runs/NNN/\n"
                    "(the full run directories of the 3 draws with the smallest minimum distance, for `uvswarm view`).\n"
                    "A draw that cannot be built (its start region cannot hold the swarm, ...) is drawn again and\n"
                    "counted. A bad family file: exit 2 with one line file:line:col: message, no directory written.");
+
+  std::vector<std::string> merge_dirs;
+  auto* merge = app.add_subcommand("merge", "Join the --shard I/N outputs of one sweep or campaign into what the "
+                                            "unsharded run writes (sweep.csv; campaign.csv, draws/, runs/).");
+  merge->add_option("dirs", merge_dirs, "The shards' output directories, all N of them, in any order")->required();
+  merge->add_option("--out", out, "Output directory; replaced whole on success")->required();
+  merge->add_flag("--quiet,-q", quiet, "Print nothing but errors");
+  merge->footer("\nRefuses (exit 2, one line, nothing written) directories that are not shards, shards of different\n"
+                "sweeps or campaigns (scenario or family file, grid, seeds, --set, draws), a shard given twice, a\n"
+                "missing or unfinished shard. Tools: tools/slurm/ (Slurm job arrays; README).");
 
   std::vector<std::string> images;
   std::string mask_path;
@@ -826,8 +838,9 @@ int main(int argc, char** argv) {
     if (*campaign) {
       const auto seeds = parse_seeds(campaign_seed);
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + campaign_seed + ": give one seed");
-      return cmd_campaign(family_path, out, draws, seeds.front(), sets, quiet, jobs);
+      return cmd_campaign(family_path, out, draws, seeds.front(), sets, quiet, jobs, parse_shard(shard_text));
     }
+    if (*merge) return cmd_merge(merge_dirs, out, quiet);
     if (*detect) return cmd_uvdar_detect(images, threshold, mask_path);
     if (*view_options.command) return view::cmd_view(view_options.dir, view_options.port, g_interrupted);
     if (*figure_data.command) return run_figure_data_command(figure_data);
@@ -841,7 +854,7 @@ int main(int argc, char** argv) {
       if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + eval_seed + ": give one seed");
       return cmd_uvdar_eval(out, seeds.front(), eval_episodes, eval_elevation, eval_scenario, sets, quiet);
     }
-    return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs);
+    return cmd_sweep(scenario, out, grids, seeds_text, sets, quiet, jobs, parse_shard(shard_text));
   } catch (const Interrupted&) {
     std::fprintf(stderr, "\nuvswarm: interrupted; no results written\n");
     return kExitInterrupted;
