@@ -5,7 +5,7 @@ BUILD_ASAN ?= build-asan
 SCENARIO   ?= scenarios/forest_9.yaml
 OUT        ?= results/$(basename $(notdir $(SCENARIO)))
 
-.PHONY: all deps build run test bench test-asan clean figures
+.PHONY: all deps build run test test-slurm bench test-asan clean figures
 
 all: build
 
@@ -26,6 +26,10 @@ run: build
 
 test: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $$(nproc)
+
+# Only the Slurm test (tests/tools/slurm_test.sh; also part of `make test`).
+test-slurm: build
+	ctest --test-dir $(BUILD) --output-on-failure -L slurm
 
 # The paper's figures and docs/RESULTS.md, from runs made now (tools/report/report.py; docs/RESULTS.md
 # says how long it took). Builds only the uvswarm binary. Debian's matplotlib: /usr/bin/python3, not

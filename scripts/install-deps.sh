@@ -15,6 +15,7 @@ packages=(
   libgtest-dev libgmock-dev               # tests
   libbenchmark-dev                        # benchmarks
   python3-matplotlib                      # figures (make figures), run by /usr/bin/python3
+  slurm-wlm munge                         # tools/slurm/'s test: a single-node Slurm on loopback
   chromium                                # the replay viewer's browser test (playwright-core drives it)
   # ROS 1 (issue 19; docs/ros.md), Debian's own packages, no ROS apt repository: roscpp 1.15, rosbag,
   # roslaunch and roscore (python3-roslaunch) with rosmaster, the message headers the nodes use,

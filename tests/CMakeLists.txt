@@ -59,5 +59,11 @@ if(EXISTS /usr/bin/python3)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/neighbor_errors_test.py)
 endif()
 
+# tools/slurm/ on a real single-node Slurm (munged, slurmctld, slurmd on loopback, started and stopped
+# by the test): a 4-shard sweep through sbatch, merged, equal to the unsharded sweep. About 25 s;
+# skipped (77) without Slurm's or munge's binaries. `make test-slurm` runs it alone.
+add_test(NAME tools.slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/slurm_test.sh $<TARGET_FILE:uvswarm>)
+set_tests_properties(tools.slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slurm)
+
 # The replay viewer in a browser (not GoogleTest: a Node.js script).
 add_subdirectory(viewer)
