@@ -116,7 +116,7 @@ args=(sweep "$src/scenarios/open_4.yaml" --seeds 1..2 --grid "perception.obstacl
   --grid "swarm.count=2,3" --set duration=4 --set perception.neighbors.model=ideal --set flight.model=kinematic)
 cd "$tmp/work"
 "$uvswarm" "${args[@]}" --quiet --out whole
-UVSWARM="$uvswarm" timeout 180 "$src/tools/slurm/submit" --wait 4 merged "${args[@]}"
+UVSWARM="$uvswarm" timeout 120 "$src/tools/slurm/submit" --wait 4 merged "${args[@]}"
 
 # The merged directory is what the unsharded sweep wrote: sweep.csv, equal but for the wall time.
 [ "$(ls merged)" = sweep.csv ] || { echo "slurm_test: merged/ holds: $(ls merged)"; exit 1; }
@@ -137,7 +137,7 @@ if ! diff whole.txt merged.txt; then
 fi
 
 # Shards that fail (a misspelt key) cancel the merge: submit --wait fails and writes no result.
-if UVSWARM="$uvswarm" timeout 120 "$src/tools/slurm/submit" --wait 2 bad sweep "$src/scenarios/open_4.yaml" \
+if UVSWARM="$uvswarm" timeout 90 "$src/tools/slurm/submit" --wait 2 bad sweep "$src/scenarios/open_4.yaml" \
   --seeds 1..2 --set swarm.cuont=3 2>submit_bad.err; then
   echo "slurm_test: FAILED: submit --wait succeeded with failing shards"
   exit 1
