@@ -116,7 +116,7 @@ args=(sweep "$src/scenarios/open_4.yaml" --seeds 1..2 --grid "perception.obstacl
   --grid "swarm.count=2,3" --set duration=4 --set perception.neighbors.model=ideal --set flight.model=kinematic)
 cd "$tmp/work"
 "$uvswarm" "${args[@]}" --quiet --out whole
-UVSWARM="$uvswarm" timeout 120 "$src/tools/slurm/submit" --wait 4 merged "${args[@]}"
+UVSWARM="$uvswarm" timeout 120 "$src/tools/slurm/submit" --wait --cpus 1 4 merged "${args[@]}"
 
 # The merged directory is what the unsharded sweep wrote: sweep.csv, equal but for the wall time.
 [ "$(ls merged)" = sweep.csv ] || { echo "slurm_test: merged/ holds: $(ls merged)"; exit 1; }
