@@ -170,7 +170,8 @@ TEST(Shard, MergeRefusesPartsThatAreNotOneCompleteSplit) {
                                                   " --grid perception.obstacles.model=known,lidar --grid swarm.count=2,3"
                                                   " --seeds 3..4 --set duration=4 --quiet --shard 2/3");
   const std::string halves = shard("h1", kSweep + " --shard 1/2");
-  const std::string campaign = shard("c1", kCampaign + " --shard 1/3");
+  const std::string campaign = shard("c1", kCampaign + " --shard 1/3"), other_draws = shard("d0", kCampaign + " --seed 2 --shard 0/3"),
+                    campaign2 = shard("c2", kCampaign + " --shard 2/3");
   const std::string whole = shard("whole", kSweep);
   const std::string d = dir.path().string();
 
@@ -187,6 +188,8 @@ TEST(Shard, MergeRefusesPartsThatAreNotOneCompleteSplit) {
         "merge: " + d + "/a0 and " + d + "/b2 are shards of different sweeps (their 'seeds' differs)");
   check(a0 + " " + halves + " " + a2, "merge: " + d + "/a0 is shard 0/3, " + d + "/h1 shard 1/2: not parts of one split");
   check(a0 + " " + campaign + " " + a2, "merge: " + d + "/a0 is a shard of a sweep, " + d + "/c1 of a campaign");
+  check(other_draws + " " + campaign + " " + campaign2,
+        "merge: " + d + "/d0 and " + d + "/c1 are shards of different campaigns (their 'seed' differs)");
   check(a0 + " " + whole, "merge: " + d +
                               "/whole: not a shard (no shard.json): give the --out directories of sweep or campaign "
                               "runs with --shard I/N");
