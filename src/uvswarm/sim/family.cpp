@@ -17,7 +17,6 @@ using world::MapReader;
 using Range = MapReader::Range;
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kInf = MapReader::kInf;
 
 // A parameter of the schema: key, default, valid interval, integer.
 struct ParamSpec {
