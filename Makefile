@@ -2,10 +2,12 @@
 # missing (scripts/install-deps.sh), build, and then run.
 BUILD      ?= build
 BUILD_ASAN ?= build-asan
+BUILD_FUZZ ?= build-fuzz
+FUZZ_RUNS  ?= 1000000
 SCENARIO   ?= scenarios/forest_9.yaml
 OUT        ?= results/$(basename $(notdir $(SCENARIO)))
 
-.PHONY: all deps build run test bench test-asan clean figures
+.PHONY: all deps build run test bench test-asan fuzz fuzz-build clean figures
 
 all: build
 
@@ -24,8 +26,21 @@ build: deps viewer/node_modules/.package-lock.json
 run: build
 	$(BUILD)/bin/uvswarm run $(SCENARIO) --out $(OUT)
 
-test: build
+# The unit and acceptance tests, then a short run of every fuzz target (10^4 executions each, a fixed
+# libFuzzer seed: the same inputs every time; docs/fuzzing.md).
+test: build fuzz-build
 	ctest --test-dir $(BUILD) --output-on-failure -j $$(nproc)
+	tests/fuzz/run.sh $(BUILD_FUZZ) 10000 1
+
+# The libFuzzer targets (tests/fuzz, docs/fuzzing.md): clang, -fsanitize=fuzzer,address,undefined, in
+# a build of their own that compiles only the libraries they link. `make fuzz` runs each for
+# FUZZ_RUNS executions, one after the other.
+fuzz-build: deps
+	@[ -f $(BUILD_FUZZ)/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B $(BUILD_FUZZ) $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja") -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" -DUVSWARM_FUZZ=ON -DUVSWARM_BUILD_TESTS=OFF -DUVSWARM_BUILD_BENCH=OFF
+	@cmake --build $(BUILD_FUZZ) -j $$(nproc) --target fuzz_targets
+
+fuzz: fuzz-build
+	tests/fuzz/run.sh $(BUILD_FUZZ) $(FUZZ_RUNS)
 
 # The paper's figures and docs/RESULTS.md, from runs made now (tools/report/report.py; docs/RESULTS.md
 # says how long it took). Builds only the uvswarm binary. Debian's matplotlib: /usr/bin/python3, not
@@ -45,4 +60,4 @@ test-asan: deps viewer/node_modules/.package-lock.json
 	UVSWARM_QUICK=1 ctest --test-dir $(BUILD_ASAN) --output-on-failure -j $$(nproc)
 
 clean:
-	rm -rf $(BUILD) $(BUILD_ASAN)
+	rm -rf $(BUILD) $(BUILD_ASAN) $(BUILD_FUZZ)

@@ -13,6 +13,7 @@ packages=(
   libcli11-dev                            # command line
   libopencv-dev                           # image files for uvdar-detect
   libgtest-dev libgmock-dev               # tests
+  clang libclang-rt-14-dev                # the fuzz targets (libFuzzer, tests/fuzz)
   libbenchmark-dev                        # benchmarks
   python3-matplotlib                      # figures (make figures), run by /usr/bin/python3
   chromium                                # the replay viewer's browser test (playwright-core drives it)
