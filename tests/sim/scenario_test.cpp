@@ -335,15 +335,49 @@ TEST(ScenarioErrors, UvdarSettingsAreChecked) {
 
 TEST(ScenarioErrors, StartRegionTooSmallForTheSwarm) {
   ScratchDir dir;
+  // 3 UAVs pass the volume bound (below) but not the darts: the disc is 2 m wide, the spacing 2.5 m.
   const std::string path = dir.write("s.yaml",
                                      "name: t\n"
                                      "swarm:\n"
-                                     "  count: 10\n"
+                                     "  count: 3\n"
                                      "  start: {center: [0, 0, 5], radii: [1, 1, 0], min_spacing: 2.5}\n");
   const std::string msg = error_of([&] { load_scenario(path, {}); });
-  EXPECT_TRUE(starts_with(msg, path + ":4:10: the start region holds only ")) << msg;
-  EXPECT_TRUE(contains(msg, " of 10 UAVs at min_spacing 2.5")) << msg;
+  EXPECT_TRUE(starts_with(msg, path + ":4:10: the start region holds only 1 of 3 UAVs at min_spacing 2.5")) << msg;
   EXPECT_TRUE(contains(msg, "enlarge 'swarm.start.radii'")) << msg;
+}
+
+// Found by fuzzing (tests/fuzz/fuzz_scenario.cpp, a hang): 7314 UAVs in a region that holds at most
+// 4847 by volume ((41.5 x 41.5 x 9.5) / 1.5^3) took minutes of darts, each checked against every
+// UAV placed, before "holds only"; now the volume bound says so before any dart.
+TEST(ScenarioErrors, StartRegionFarTooSmallFailsByVolume) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "swarm:\n"
+                                     "  count: 7314\n"
+                                     "  start: {center: [0, 0, 15], radii: [40, 40, 8], min_spacing: 3}\n");
+  const std::string msg = error_of([&] { load_scenario(path, {}); });
+  EXPECT_TRUE(starts_with(msg, path + ":4:10: the start region holds at most 4847 of 7314 UAVs at min_spacing 3")) << msg;
+  EXPECT_THROW(load_scenario(path, {}), PlacementError);
+}
+
+// The darts are checked against the UAVs of the neighbouring cells only: in a crowded region (60
+// UAVs at 28 % of the grown region's volume, most of them a cell or two apart) no pair is nearer.
+TEST(ScenarioStart, CrowdedRegionKeepsTheSpacingAcrossCells) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "swarm:\n"
+                                     "  count: 60\n"
+                                     "  start: {center: [0.5, -7, 15], radii: [10, 10, 4], min_spacing: 3}\n");
+  const Scenario s = load_scenario(path, {});
+  const auto& p = s.swarm.start.positions_W;
+  ASSERT_EQ(p.size(), 60u);
+  double nearest_m = 1e9;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) nearest_m = std::min(nearest_m, (p[i] - p[j]).norm());
+  EXPECT_GE(nearest_m, 3.0);
+  EXPECT_LT(nearest_m, 3.3) << "crowded: some pair is close to the spacing";
 }
 
 TEST(ScenarioErrors, UnknownKeysAnywhereAreReported) {

@@ -1,6 +1,9 @@
 // Scenario YAML -> validated Scenario. The schema is documented key by key in docs/scenarios.md;
 // keep the two in step.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_map>
 
 #include "uvswarm/sim/scenario.hpp"
 #include "uvswarm/world/random.hpp"
@@ -335,21 +338,64 @@ void read_output(std::optional<MapReader> r, Scenario& s) {
 // Dart throwing in the start ellipsoid; deterministic from the seed. `horizontal`: the spacing is
 // measured in the ground plane (the full flight level takes off from the spots below the start
 // positions, so two positions stacked in 3D would share the ground).
+// A dart is checked only against the UAVs in the cells (of the spacing's size, around the region's
+// centre) next to its own: O(1) per dart, so that a region too small for the swarm fails after its
+// 2000 darts per UAV in a moment, not in minutes (O(count) per dart before). Same darts, same
+// positions as a check against every UAV.
 std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed, MapReader& swarm_reader,
                               bool horizontal) {
+  const double d = st.min_spacing_m;
+  // Balls of diameter d around the positions are disjoint and inside the region grown by d/2: more
+  // UAVs than the volume (horizontally: the area) holds cannot be placed, whatever the darts.
+  const Vec3 grown = st.region_radii_m.array() + d / 2;
+  const double fit = horizontal ? grown.x() * grown.y() / (d * d / 4)
+                                : grown.x() * grown.y() * grown.z() / (d * d * d / 8);
+  if (count > fit) {
+    try {
+      swarm_reader.fail("start", "the start region holds at most " + std::to_string(static_cast<long>(fit)) + " of " +
+                                     std::to_string(count) + " UAVs at min_spacing " + std::to_string(d) + " m" +
+                                     (horizontal ? " (horizontally: flight 'full' takes off from the ground)" : "") +
+                                     ": enlarge 'swarm.start.radii'");
+    } catch (const world::InputError& e) {
+      throw PlacementError(e.what());
+    }
+  }
   world::Rng rng(seed, 0, world::kStreamStart);
   std::vector<Vec3> out;
-  const double spacing2 = st.min_spacing_m * st.min_spacing_m;
+  const double spacing2 = d * d;
+  // Cell of an offset from the centre, per axis; clamped (a pair nearer than d stays in neighbouring
+  // cells), packed into one key (a key shared by two cells only adds candidates).
+  const auto cell = [&](double offset_m) {
+    return static_cast<std::int64_t>(std::clamp(std::floor(offset_m / d), -1.0e6, 1.0e6));
+  };
+  const auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    const auto u = [](std::int64_t c) { return static_cast<std::uint64_t>(c + 2'000'000); };
+    return (u(i) * 4'000'037 + u(j)) * 4'000'037 + u(k);
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> cells;
   const long attempts = 2000L * count + 10000;
   for (long a = 0; a < attempts && static_cast<int>(out.size()) < count; ++a) {
     Vec3 u;
     do u = {2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1};
     while (u.squaredNorm() > 1.0);
-    const Vec3 p = st.region_center_W + u.cwiseProduct(st.region_radii_m);
+    const Vec3 q = u.cwiseProduct(st.region_radii_m);
+    const Vec3 p = st.region_center_W + q;
+    const std::int64_t ci = cell(q.x()), cj = cell(q.y()), ck = horizontal ? 0 : cell(q.z());
     bool ok = true;
-    for (const Vec3& q : out)
-      if ((horizontal ? (p - q).head<2>().squaredNorm() : (p - q).squaredNorm()) < spacing2) { ok = false; break; }
-    if (ok) out.push_back(p);
+    for (std::int64_t i = ci - 1; i <= ci + 1 && ok; ++i)
+      for (std::int64_t j = cj - 1; j <= cj + 1 && ok; ++j)
+        for (std::int64_t k = horizontal ? 0 : ck - 1; k <= (horizontal ? 0 : ck + 1) && ok; ++k) {
+          const auto it = cells.find(key(i, j, k));
+          if (it == cells.end()) continue;
+          for (const int n : it->second) {
+            const Vec3& o = out[static_cast<std::size_t>(n)];
+            if ((horizontal ? (p - o).head<2>().squaredNorm() : (p - o).squaredNorm()) < spacing2) { ok = false; break; }
+          }
+        }
+    if (ok) {
+      cells[key(ci, cj, ck)].push_back(static_cast<int>(out.size()));
+      out.push_back(p);
+    }
   }
   if (static_cast<int>(out.size()) < count) {
     // A PlacementError: it depends on the drawn region, so a campaign draws again.
