@@ -19,3 +19,9 @@ uvswarm_fuzz_target(airframe uvswarm_flight)
 uvswarm_fuzz_target(detector uvswarm_uvdar)
 uvswarm_fuzz_target(blink_decoder uvswarm_uvdar)
 uvswarm_fuzz_target(extraction uvswarm_lidar)
+
+# The ROS 1 message conversions: only where ROS 1 is found (src/ros/detect.cmake) and built.
+if(UVSWARM_ROS)
+  uvswarm_fuzz_target(ros_convert uvswarm_sim uvswarm_ros_deps)
+  target_include_directories(fuzz_ros_convert PRIVATE ${PROJECT_SOURCE_DIR}/src/ros)
+endif()
