@@ -6,6 +6,7 @@
 # repeats; the seeds in the source tree are never written. Crashes go to BUILD/fuzz-artifacts/.
 # Prints one line per target: executions, wall time. Exits non-zero when a target fails.
 # Usage: tests/fuzz/run.sh BUILD RUNS [SEED] [NAME...]   (SEED 0: libFuzzer picks one)
+# FUZZ_MAX_TIME=S stops each target after S seconds if RUNS is not reached by then (the line says so).
 set -euo pipefail
 build=$1 runs=$2
 shift 2
@@ -30,7 +31,7 @@ for name in "${names[@]}"; do
   log="$build/fuzz-logs/$name.log"
   start=$EPOCHREALTIME
   if ASAN_OPTIONS=detect_leaks=1 "$build/bin/fuzz_$name" -runs="$runs" -seed="$seed" -timeout=1 \
-       -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/fuzz-artifacts/$name-" \
+       -rss_limit_mb=2048 -print_final_stats=1 -max_total_time="${FUZZ_MAX_TIME:-0}" -artifact_prefix="$build/fuzz-artifacts/$name-" \
        "$work/$name" "$src/corpus/$name" >"$log" 2>&1; then
     result=ok
   else
