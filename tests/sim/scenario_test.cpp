@@ -361,6 +361,18 @@ TEST(ScenarioErrors, StartRegionFarTooSmallFailsByVolume) {
   EXPECT_THROW(load_scenario(path, {}), PlacementError);
 }
 
+// A forest of density x area over an int's worth of trunks overflowed the count (and its 200 darts
+// each); at most 10^6 trunks, an error at the density.
+TEST(ScenarioErrors, ForestAskingForTooManyTrunks) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml",
+                                     "name: t\n"
+                                     "world:\n"
+                                     "  forest: {min: [-1e6, -1e6], max: [1e6, 1e6], density: 1}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":3:57: 'world.forest' asks for 4000000000000 trunks (density x area); at most 1000000");
+}
+
 // The darts are checked against the UAVs of the neighbouring cells only: in a crowded region (60
 // UAVs at 28 % of the grown region's volume, most of them a cell or two apart) no pair is nearer.
 TEST(ScenarioStart, CrowdedRegionKeepsTheSpacingAcrossCells) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "uvswarm/world/random.hpp"
 #include "uvswarm/world/world.hpp"
 
 namespace uvswarm::world {
@@ -135,6 +136,36 @@ TEST(Forest, NearestObstacleDistanceMeasuresToTheSurface) {
   w.walls.push_back({{-4.0, -5.0}, {-4.0, 5.0}, 0.4, 10.0});
   EXPECT_NEAR(nearest_obstacle_distance(w, {0, 0, 1}), 2.5, 1e-12);   // Trunk surface at x = 2.5.
   EXPECT_NEAR(nearest_obstacle_distance(w, {-2, 0, 1}), 1.8, 1e-12);  // Wall face at x = -3.8.
+}
+
+// The darts are checked against the trunks of the neighbouring cells only (since fuzz_scenario found
+// forest_3 at density 1.23, 4 m spacing taking seconds: 380 000 darts each against every trunk); the
+// forest is the one that checking every trunk gives, dart for dart.
+TEST(Forest, CrowdedForestIsTheOneCheckingEveryTrunkGives) {
+  ForestSpec spec;
+  spec.min_W = {-39.0, -2.0};
+  spec.max_W = {4.0, 34.0};
+  spec.density_per_m2 = 1.23;
+  spec.min_spacing_m = 4.0;
+  spec.radius_min_m = 0.1;
+  spec.radius_max_m = 0.25;
+  spec.height_m = 10.0;
+  spec.keep_out = {{{0.0, 10.0}, 6.0}};
+  const Forest f = generate_forest(spec, 5);
+  Forest every;
+  every.requested = f.requested;
+  Rng rng(5, 0, kStreamForest);
+  const Vec2 size = spec.max_W - spec.min_W;
+  for (int a = 0; a < 200 * every.requested && static_cast<int>(every.trunks.size()) < every.requested; ++a) {
+    const Vec2 c{spec.min_W.x() + rng.uniform() * size.x(), spec.min_W.y() + rng.uniform() * size.y()};
+    const double r = spec.radius_min_m + rng.uniform() * (spec.radius_max_m - spec.radius_min_m);
+    bool ok = (c - spec.keep_out[0].center_W).norm() >= spec.keep_out[0].radius_m + r;
+    for (const Cylinder& t : every.trunks) ok = ok && (c - t.center_W).norm() >= spec.min_spacing_m;
+    if (ok) every.trunks.push_back({c, r, spec.height_m});
+  }
+  EXPECT_EQ(f.requested, 1904);  // 1.23 * 43 * 36
+  EXPECT_GT(f.trunks.size(), 60u) << "crowded: pairs at the spacing across cells";
+  EXPECT_TRUE(same_trunks(f, every));
 }
 
 }  // namespace

@@ -29,6 +29,8 @@ std::string to_string(FlightModel m) { return m == FlightModel::kKinematic ? "ki
 namespace {
 
 constexpr double kInf = MapReader::kInf;
+// At most this many trunks in a generated forest (density x area): the count is an int, 200 darts each.
+constexpr int kMaxForestTrunks = 1'000'000;
 // Obstacles inflated by 0.2 m onboard: no trunk contact in 400 runs (docs/swarm_model.md).
 constexpr double kDefaultObstacleMargin_m = 0.2;
 constexpr double kFullFlightGoalMargin_m = 1.0;  // swarm.goal_margin at the full flight level (docs/scenarios.md).
@@ -65,6 +67,10 @@ void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& for
     if (spec.max_W.x() <= spec.min_W.x() || spec.max_W.y() <= spec.min_W.y())
       f->fail("max", "'world.forest.max' must exceed 'world.forest.min' in x and y");
     spec.density_per_m2 = f->number("density", spec.density_per_m2, 0.0, 10.0, kExclusive);
+    const double trunks = spec.density_per_m2 * (spec.max_W - spec.min_W).prod();
+    if (trunks > kMaxForestTrunks)
+      f->fail("density", "'world.forest' asks for " + std::to_string(std::lround(std::min(trunks, 1e18))) +
+                             " trunks (density x area); at most " + std::to_string(kMaxForestTrunks));
     spec.radius_min_m = f->number("radius_min", spec.radius_min_m, 0.0, kInf, kExclusive);
     spec.radius_max_m = f->number("radius_max", spec.radius_max_m, spec.radius_min_m, kInf);
     spec.min_spacing_m = f->number("min_spacing", spec.min_spacing_m, 2.0 * spec.radius_max_m, kInf, kExclusive);
