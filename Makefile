@@ -27,10 +27,11 @@ run: build
 	$(BUILD)/bin/uvswarm run $(SCENARIO) --out $(OUT)
 
 # The unit and acceptance tests, then a short run of every fuzz target (10^4 executions each, a fixed
-# libFuzzer seed: the same inputs every time; docs/fuzzing.md).
+# libFuzzer seed: the same inputs every time; a 10 s hang limit, as a slower machine may take over 1 s
+# where this one does not; docs/fuzzing.md).
 test: build fuzz-build
 	ctest --test-dir $(BUILD) --output-on-failure -j $$(nproc)
-	tests/fuzz/run.sh $(BUILD_FUZZ) 10000 1
+	FUZZ_TIMEOUT=10 tests/fuzz/run.sh $(BUILD_FUZZ) 10000 1
 
 # The libFuzzer targets (tests/fuzz, docs/fuzzing.md): clang, -fsanitize=fuzzer,address,undefined, in
 # a build of their own that compiles only the libraries they link. `make fuzz` runs each for

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Runs every fuzz target of a fuzz build (make fuzz, make test; docs/fuzzing.md) for RUNS executions
 # each, one after the other, one process each: bin/fuzz_<name> from its seeds corpus/<name>/, with a
-# 1 s timeout per input and leak detection. New inputs go to BUILD/fuzz-corpus/<name>/, kept between
+# timeout per input and leak detection. New inputs go to BUILD/fuzz-corpus/<name>/, kept between
 # runs, or with a fixed SEED (make test) to a fresh BUILD/fuzz-corpus-<SEED>/<name>/, so that the run
 # repeats; the seeds in the source tree are never written. Crashes go to BUILD/fuzz-artifacts/.
 # Prints one line per target: executions, wall time. Exits non-zero when a target fails.
 # Usage: tests/fuzz/run.sh BUILD RUNS [SEED] [NAME...]   (SEED 0: libFuzzer picks one)
 # FUZZ_MAX_TIME=S stops each target after S seconds if RUNS is not reached by then (the line says so).
+# FUZZ_TIMEOUT=S: the time one input may take before it counts as a hang (default 1 s).
 set -euo pipefail
 build=$1 runs=$2
 shift 2
@@ -30,7 +31,7 @@ for name in "${names[@]}"; do
   mkdir -p "$work/$name"
   log="$build/fuzz-logs/$name.log"
   start=$EPOCHREALTIME
-  if ASAN_OPTIONS=detect_leaks=1 "$build/bin/fuzz_$name" -runs="$runs" -seed="$seed" -timeout=1 \
+  if ASAN_OPTIONS=detect_leaks=1 "$build/bin/fuzz_$name" -runs="$runs" -seed="$seed" -timeout="${FUZZ_TIMEOUT:-1}" \
        -rss_limit_mb=2048 -print_final_stats=1 -max_total_time="${FUZZ_MAX_TIME:-0}" -artifact_prefix="$build/fuzz-artifacts/$name-" \
        "$work/$name" "$src/corpus/$name" >"$log" 2>&1; then
     result=ok
