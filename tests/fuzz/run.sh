@@ -4,7 +4,8 @@
 # timeout per input and leak detection. New inputs go to BUILD/fuzz-corpus/<name>/, kept between
 # runs, or with a fixed SEED (make test) to a fresh BUILD/fuzz-corpus-<SEED>/<name>/, so that the run
 # repeats; the seeds in the source tree are never written. Crashes go to BUILD/fuzz-artifacts/.
-# Prints one line per target: executions, wall time. Exits non-zero when a target fails.
+# Prints one line per target: executions, wall time, its log (BUILD/fuzz-logs[-SEED]/). Exits non-zero
+# when a target fails.
 # Usage: tests/fuzz/run.sh BUILD RUNS [SEED] [NAME...]   (SEED 0: libFuzzer picks one)
 # FUZZ_MAX_TIME=S stops each target after S seconds if RUNS is not reached by then (the line says so).
 # FUZZ_TIMEOUT=S: the time one input may take before it counts as a hang (default 1 s).
@@ -18,18 +19,18 @@ names=("$@")
 if [ ${#names[@]} -eq 0 ]; then
   for exe in "$build"/bin/fuzz_*; do names+=("${exe##*/fuzz_}"); done
 fi
-work=$build/fuzz-corpus
+work=$build/fuzz-corpus logs=$build/fuzz-logs
 if [ "$seed" != 0 ]; then
-  work=$build/fuzz-corpus-$seed
+  work=$build/fuzz-corpus-$seed logs=$build/fuzz-logs-$seed
   rm -rf "$work"
 fi
-mkdir -p "$build/fuzz-artifacts" "$build/fuzz-logs"
+mkdir -p "$build/fuzz-artifacts" "$logs"
 # The file loaders' targets write every input to a file: into memory where there is a tmpfs.
 if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
 status=0
 for name in "${names[@]}"; do
   mkdir -p "$work/$name"
-  log="$build/fuzz-logs/$name.log"
+  log="$logs/$name.log"
   start=$EPOCHREALTIME
   if ASAN_OPTIONS=detect_leaks=1 "$build/bin/fuzz_$name" -runs="$runs" -seed="$seed" -timeout="${FUZZ_TIMEOUT:-1}" \
        -rss_limit_mb=2048 -print_final_stats=1 -max_total_time="${FUZZ_MAX_TIME:-0}" -artifact_prefix="$build/fuzz-artifacts/$name-" \
