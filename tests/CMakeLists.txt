@@ -54,6 +54,9 @@ if(EXISTS /usr/bin/python3)
   # tools/min_distance_by_phase.py (docs/flight.md: wall_6's minima in flight and at touch-down).
   add_test(NAME tools.min_distance_by_phase
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/min_distance_by_phase_test.py)
+  # tools/decode_by_region.py (docs/flight.md: where the blink decoder loses close neighbors).
+  add_test(NAME tools.decode_by_region
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/decode_by_region_test.py)
   # tools/neighbor_errors.py (docs/uvdar.md: the per-neighbor error and ID confusion in the loop).
   add_test(NAME tools.neighbor_errors
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/neighbor_errors_test.py)
