@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
 
 #include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/world/dart_grid.hpp"
 #include "uvswarm/world/random.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
 
@@ -369,16 +369,9 @@ std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed
   world::Rng rng(seed, 0, world::kStreamStart);
   std::vector<Vec3> out;
   const double spacing2 = d * d;
-  // Cell of an offset from the centre, per axis; clamped (a pair nearer than d stays in neighbouring
-  // cells), packed into one key (a key shared by two cells only adds candidates).
-  const auto cell = [&](double offset_m) {
-    return static_cast<std::int64_t>(std::clamp(std::floor(offset_m / d), -1.0e6, 1.0e6));
-  };
-  const auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
-    const auto u = [](std::int64_t c) { return static_cast<std::uint64_t>(c + 2'000'000); };
-    return (u(i) * 4'000'037 + u(j)) * 4'000'037 + u(k);
-  };
-  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  // Darts are checked against the UAVs in the cells next to their own (world/dart_grid.hpp); all in
+  // one layer when the spacing is horizontal.
+  world::DartGrid<3> grid(d);
   const long attempts = 2000L * count + 10000;
   for (long a = 0; a < attempts && static_cast<int>(out.size()) < count; ++a) {
     Vec3 u;
@@ -386,22 +379,14 @@ std::vector<Vec3> place_start(const StartSpec& st, int count, std::uint64_t seed
     while (u.squaredNorm() > 1.0);
     const Vec3 q = u.cwiseProduct(st.region_radii_m);
     const Vec3 p = st.region_center_W + q;
-    const std::int64_t ci = cell(q.x()), cj = cell(q.y()), ck = horizontal ? 0 : cell(q.z());
-    bool ok = true;
-    for (std::int64_t i = ci - 1; i <= ci + 1 && ok; ++i)
-      for (std::int64_t j = cj - 1; j <= cj + 1 && ok; ++j)
-        for (std::int64_t k = horizontal ? 0 : ck - 1; k <= (horizontal ? 0 : ck + 1) && ok; ++k) {
-          const auto it = cells.find(key(i, j, k));
-          if (it == cells.end()) continue;
-          for (const int n : it->second) {
-            const Vec3& o = out[static_cast<std::size_t>(n)];
-            if ((horizontal ? (p - o).head<2>().squaredNorm() : (p - o).squaredNorm()) < spacing2) { ok = false; break; }
-          }
-        }
-    if (ok) {
-      cells[key(ci, cj, ck)].push_back(static_cast<int>(out.size()));
-      out.push_back(p);
-    }
+    const auto near = [&](int n) {
+      const Vec3& o = out[static_cast<std::size_t>(n)];
+      return (horizontal ? (p - o).head<2>().squaredNorm() : (p - o).squaredNorm()) < spacing2;
+    };
+    const auto cell = grid.cell(Vec3(q.x(), q.y(), horizontal ? 0.0 : q.z()));
+    if (grid.any_near(cell, near)) continue;
+    grid.insert(cell, static_cast<int>(out.size()));
+    out.push_back(p);
   }
   if (static_cast<int>(out.size()) < count) {
     // A PlacementError: it depends on the drawn region, so a campaign draws again.

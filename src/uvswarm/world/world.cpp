@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <unordered_map>
 #include <vector>
 
+#include "uvswarm/world/dart_grid.hpp"
 #include "uvswarm/world/random.hpp"
 
 namespace uvswarm::world {
@@ -27,32 +26,20 @@ Forest generate_forest(const ForestSpec& spec, std::uint64_t seed) {
   // the result a pure function of (spec, seed).
   const int attempts = 200 * std::max(1, forest.requested);
   const double spacing2 = spec.min_spacing_m * spec.min_spacing_m;
-  // A dart is checked only against the trunks in the spacing-sized cells (from min_W; clamped, which
-  // keeps a pair nearer than the spacing in neighbouring cells) next to its own: O(1) per dart, not
-  // O(trunks); the same decisions, so the same forest.
-  const auto cell = [&](double offset_m) {
-    return static_cast<std::int64_t>(std::clamp(std::floor(offset_m / spec.min_spacing_m), -1.0e6, 1.0e6));
-  };
-  const auto key = [](std::int64_t i, std::int64_t j) {
-    return static_cast<std::uint64_t>(i + 2'000'000) * 4'000'037 + static_cast<std::uint64_t>(j + 2'000'000);
-  };
-  std::unordered_map<std::uint64_t, std::vector<int>> cells;
+  // A dart is checked only against the trunks in the cells next to its own (world/dart_grid.hpp).
+  DartGrid<2> grid(spec.min_spacing_m);
   for (int a = 0; a < attempts && static_cast<int>(forest.trunks.size()) < forest.requested; ++a) {
     const Vec2 c{spec.min_W.x() + rng.uniform() * size.x(), spec.min_W.y() + rng.uniform() * size.y()};
     const double r = spec.radius_min_m + rng.uniform() * (spec.radius_max_m - spec.radius_min_m);
     bool ok = true;
     for (const KeepOut& k : spec.keep_out)
       if ((c - k.center_W).norm() < k.radius_m + r) { ok = false; break; }
-    const std::int64_t ci = cell(c.x() - spec.min_W.x()), cj = cell(c.y() - spec.min_W.y());
-    for (std::int64_t i = ci - 1; ok && i <= ci + 1; ++i)
-      for (std::int64_t j = cj - 1; ok && j <= cj + 1; ++j) {
-        const auto it = cells.find(key(i, j));
-        if (it == cells.end()) continue;
-        for (const int n : it->second)
-          if ((c - forest.trunks[static_cast<std::size_t>(n)].center_W).squaredNorm() < spacing2) { ok = false; break; }
-      }
+    const DartGrid<2>::Cell cell = grid.cell(c - spec.min_W);
+    ok = ok && !grid.any_near(cell, [&](int n) {
+      return (c - forest.trunks[static_cast<std::size_t>(n)].center_W).squaredNorm() < spacing2;
+    });
     if (ok) {
-      cells[key(ci, cj)].push_back(static_cast<int>(forest.trunks.size()));
+      grid.insert(cell, static_cast<int>(forest.trunks.size()));
       forest.trunks.push_back({c, r, spec.height_m});
     }
   }
