@@ -23,25 +23,6 @@ using test::ScratchDir;
 const std::string kFamilies = std::string(UVSWARM_SOURCE_DIR) + "/scenarios/families/";
 const std::string kQuick = kCheapLevels + " --set duration=12";
 
-// campaign.csv without the columns of wall time (they differ from run to run).
-std::string without_wall_time(const fs::path& csv) {
-  std::string out;
-  std::vector<std::size_t> skip;
-  for (const auto& line : lines_of(read_file(csv))) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (out.empty()) {
-      for (std::size_t i = 0; i < cells.size(); ++i)
-        if (cells[i] == "wall_time_s" || cells[i] == "realtime_factor") skip.push_back(i);
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      if (std::find(skip.begin(), skip.end(), i) == skip.end()) out += cells[i] + ",";
-    out += "\n";
-  }
-  return out;
-}
-
 TEST(Campaign, WritesOneRowPerDrawTheDrawsFilesAndTheClosestRuns) {
   ScratchDir dir;
   const fs::path out = dir.path() / "c";

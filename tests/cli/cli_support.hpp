@@ -1,8 +1,10 @@
 // Test helpers for running the `uvswarm` binary as a user would (shared by tests/cli/*).
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -74,6 +76,29 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream is(text);
   for (std::string line; std::getline(is, line);) out.push_back(line);
+  return out;
+}
+
+/// The CSV with its wall-time cells (wall_time_s, realtime_factor: they differ from run to run)
+/// blanked, the header kept; the rest must be equal between runs. Fails the test if either is missing.
+inline std::string without_wall_time(const fs::path& csv) {
+  std::string out;
+  std::vector<std::size_t> skip;
+  for (const auto& line : lines_of(read_file(csv))) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (out.empty()) {
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (cells[i] == "wall_time_s" || cells[i] == "realtime_factor") skip.push_back(i);
+      EXPECT_EQ(skip.size(), 2u) << csv;
+      out = line + "\n";
+      continue;
+    }
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      out += (std::find(skip.begin(), skip.end(), i) == skip.end() ? cells[i] : "-") + ",";
+    out += "\n";
+  }
   return out;
 }
 

@@ -27,31 +27,6 @@ const std::string kSweep = "sweep " + quote(kOpen4) + kCheapLevels +
                            " --set duration=4 --quiet";
 const std::string kCampaign = "campaign " + quote(kPillars) + " --draws 5" + kCheapLevels + " --set duration=8 --quiet";
 
-// The columns whose values are wall time (they differ from run to run); the rest must be equal.
-bool is_wall_time(const std::string& column) { return column == "wall_time_s" || column == "realtime_factor"; }
-
-// The CSV with the wall-time cells blanked; fails the test if there are none to blank.
-std::string without_wall_time(const fs::path& csv) {
-  std::string out;
-  std::vector<std::size_t> skip;
-  for (const auto& line : lines_of(read_file(csv))) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (out.empty()) {
-      for (std::size_t i = 0; i < cells.size(); ++i)
-        if (is_wall_time(cells[i])) skip.push_back(i);
-      EXPECT_EQ(skip.size(), 2u) << csv;
-      out = line + "\n";
-      continue;
-    }
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      out += (std::find(skip.begin(), skip.end(), i) == skip.end() ? cells[i] : "-") + ",";
-    out += "\n";
-  }
-  return out;
-}
-
 // The directory's files, relative, sorted.
 std::vector<std::string> files_under(const fs::path& dir) {
   std::vector<std::string> out;
