@@ -377,7 +377,7 @@ TEST_F(SilRun, PointsAndLidarAgainstARunningRoscoreWhichStaysUp) {
 // (getSystemState, by XML-RPC) while the run goes.
 TEST_F(SilRun, NoProcessTakesTheClockOnARoscoreItStarted) {
   std::vector<std::string> argv = kRun;
-  argv.back() = "duration=60";
+  argv.back() = "duration=3600";  // Cannot end while the master is asked twice (a 60 s run could, at 20x real time); stopped below.
   argv.insert(argv.end(), {"--set", "perception.neighbors.model=ideal", "--set", "perception.obstacles.model=known", "--set",
                            "flight.model=kinematic", "--out", (tmp_ / "clock").string(), "--sil", "ros1"});
   Child run(argv, (tmp_ / "clock.log").string());
