@@ -1,5 +1,5 @@
 // Unit tests of src/uvswarm/agent/command_shaping: each limit on the model's velocity binds, and
-// they apply in the documented order (yield, approach cap, altitude band, floor; r_d of the first two).
+// they apply in the documented order (yield, approach cap, altitude band, floor; r_d of all four).
 #include "uvswarm/agent/command_shaping.hpp"
 
 #include <gtest/gtest.h>
@@ -80,9 +80,10 @@ TEST(CommandShaping, TheAltitudeBandBindsAroundTheGoalsAltitude) {
   EXPECT_NEAR(c.shape({0, 0, 0.0}).v_ref_W.z(), -0.5, 1e-12);
   c.has_goal = false;                                 // No goal: no band.
   EXPECT_EQ(c.shape({0, 0, 2.0}).v_ref_W.z(), 2.0);
-  // The band shapes v_ref_W only: r_k keeps the model's r_d.
+  // The band binds the setpoint too: r_d = v / lambda of the shaped velocity (0.7 m/s up at 10 Hz).
   c.has_goal = true;
-  EXPECT_NEAR(c.shape({0, 0, 2.0}).p_ref_W.z(), 5.2, 1e-12);
+  c.goal_z_m = 5.2;
+  EXPECT_NEAR(c.shape({0, 0, 2.0}).p_ref_W.z(), 5.0 + 0.07, 1e-12);
 }
 
 TEST(CommandShaping, TheFloorBindsExceptWhileLanding) {
@@ -91,6 +92,7 @@ TEST(CommandShaping, TheFloorBindsExceptWhileLanding) {
   EXPECT_NEAR(c.shape({0, 0, -2.0}).v_ref_W.z(), -0.2, 1e-12);
   c.own.p_W.z() = 4.0;            // Below it: back up.
   EXPECT_NEAR(c.shape({0, 0, -2.0}).v_ref_W.z(), 0.8, 1e-12);
+  EXPECT_NEAR(c.shape({0, 0, -2.0}).p_ref_W.z(), 4.0 + 0.08, 1e-12);  // And the setpoint.
   c.landing = true;
   EXPECT_EQ(c.shape({0, 0, -2.0}).v_ref_W.z(), -2.0);
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <tuple>
 
 #include "uvswarm/agent/neighbor_perception.hpp"
@@ -130,6 +131,53 @@ TEST(UvSensor, ATiltedObserverSeesTheWorldRotatedTheOtherWay) {
       if (a.uav == 1 && b.uav == 1 && a.camera == b.camera && a.marker == b.marker)
         moved = std::max(moved, std::hypot(a.blob.x_px - b.blob.x_px, a.blob.y_px - b.blob.y_px));
   EXPECT_GT(moved, 20.0);
+}
+
+// The fraction of a target's rendered markers that fall outside the observer's own-body mask (the
+// `three` rig, level), over the target's yaws, for a target at distance d, azimuth az and elevation el
+// from the observer's centre.
+struct MaskedView {
+  Pair pr{NeighborModel::kUvdar, Vec3(0, 5, 0)};
+  ObstacleIndex idx{pr.sc.world, 21.0};
+  UvSensorSim uv{pr.sc, idx};
+  agent::SensorFrame frame;
+  int frames = 0;
+
+  double unmasked_fraction(double d_m, double az_deg, double el_deg) {
+    const double az = az_deg * std::numbers::pi / 180.0, el = el_deg * std::numbers::pi / 180.0;
+    pr.p[1] = pr.p[0] + d_m * Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    const int w = uvdar::default_camera().width_px, h = uvdar::default_camera().height_px;
+    int markers = 0, free = 0;
+    for (int k = 0; k < 48; ++k) {
+      pr.yaw[1] = 0.4 * (k / 4);  // A new yaw every 4 frames: every marker lights up at some of them.
+      uv.sense(0, pr.truth(++frames / 60.0), pr.grid, frame);
+      for (int c = 0; c < uv.cameras(); ++c) {
+        if (!frame.uv[static_cast<std::size_t>(c)].fresh) continue;
+        const auto& blobs = uv.last_blobs(0, c);
+        for (std::size_t b = 0; b < blobs.size(); ++b) {
+          if (uv.last_blob_sources(0, c)[b].first != 1) continue;
+          const int row = static_cast<int>(std::lround(blobs[b].y_px)), col = static_cast<int>(std::lround(blobs[b].x_px));
+          ++markers;
+          free += row >= 0 && row < h && col >= 0 && col < w && uv.mask(c)[static_cast<std::size_t>(row * w + col)] != 0;
+        }
+      }
+    }
+    EXPECT_GT(markers, 0) << d_m << " m, " << az_deg << " deg, " << el_deg << " deg up";
+    return markers > 0 ? static_cast<double>(free) / markers : 0.0;
+  }
+};
+
+// The altitude band's reason (command_shaping.hpp): a neighbor up to 8 deg above the horizon is seen
+// whole from every direction and 1-2.5 m away, but the own front propellers hide one ahead 14 deg up.
+TEST(UvSensor, TheOwnPropellersHideANeighborAheadAndAbove) {
+  MaskedView view;
+  for (double d : {1.0, 1.5, 2.5})
+    for (double az : {0.0, 40.0, 90.0, 140.0, 180.0, -90.0}) {
+      EXPECT_EQ(view.unmasked_fraction(d, az, 0.0), 1.0) << d << " m, " << az << " deg";
+      EXPECT_EQ(view.unmasked_fraction(d, az, 8.0), 1.0) << d << " m, " << az << " deg";
+    }
+  for (double d : {1.0, 1.5, 2.5})
+    for (double az : {0.0, 20.0, -20.0}) EXPECT_EQ(view.unmasked_fraction(d, az, 14.0), 0.0) << d << " m, " << az << " deg";
 }
 
 TEST(UvSensor, ATrunkInTheLineOfSightHidesTheTarget) {

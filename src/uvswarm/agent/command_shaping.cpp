@@ -46,8 +46,10 @@ void CommandShaping::shape(const ShapingInput& in, Command& out) const {
     const double room = own.p_W.z() - params_.min_altitude_m;
     vz = std::max(vz, -k * room);
   }
-  // 5. r_k = r_{k-1} + r_d, r_{k-1} the own position estimate; r_d = v / lambda (eq. (8)).
-  out.p_ref_W = own.p_W + rotate_yaw(own.yaw_rad, v_H == in.model.v_mps ? in.model.r_d_m : Vec3(v_H / rate_hz_));
+  // 5. r_k = r_{k-1} + r_d, r_{k-1} the own position estimate; r_d = v / lambda (eq. (8)) of the
+  //    shaped velocity: the MPC flies through r_k, so a limit on v_ref_W alone does not hold.
+  const bool shaped = out.v_ref_W != rotate_yaw(own.yaw_rad, in.model.v_mps);
+  out.p_ref_W = own.p_W + (shaped ? Vec3(out.v_ref_W / rate_hz_) : rotate_yaw(own.yaw_rad, in.model.r_d_m));
   out.yaw_ref_rad = own.yaw_rad;
 }
 

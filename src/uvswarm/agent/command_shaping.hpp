@@ -11,13 +11,14 @@
 //     bounded by v_m. Rotated to W: Command::v_ref_W.
 //  3. Altitude band (altitude_band_m > 0, a goal, not yielding): no vertical velocity away from the
 //     band of +- altitude_band_m around the goal's altitude, and near its edge at most 1/s times the
-//     room left: UVDAR sees neighbors only within about +-50 deg of the horizon, so a swarm that
-//     stacks vertically goes blind.
+//     room left: a UAV's own propellers hide a neighbor more than ~10 deg above its cameras' horizon
+//     (tests/sim/uv_sensor_test.cpp), so a swarm that spreads vertically goes blind upward.
 //  4. Floor (min_altitude_m > 0, not landing): no descent faster than 1/s times the height left above
 //     min_altitude_m, and back up from below it: a UAV pushed down to a few decimetres can no longer
 //     tell a trunk from the ground in its tilted laser scan.
 //  5. The setpoint r_k = own position + r_d (figure 5; eq. (8)): r_d = v / lambda of the velocity after
-//     1 and 2 (the model's own r_d when they left it unchanged). 3 and 4 shape v_ref_W only.
+//     1 to 4 (the model's own r_d when they left it unchanged). The MPC flies through r_k: a limit
+//     that shaped v_ref_W alone would not hold (the band did not: docs/flight.md).
 //
 // Stateless: the output depends on this step's input only.
 #pragma once

@@ -197,8 +197,10 @@ void read_swarm(MapReader& r, Scenario& s) {
   r.finish();
 }
 
-// With UVDAR neighbors the swarm keeps within this of its goal's altitude unless swarm.altitude_band says otherwise.
-constexpr double kUvdarAltitudeBand_m = 0.25;
+// With UVDAR neighbors the swarm keeps within this of its goal's altitude unless swarm.altitude_band
+// says otherwise: two UAVs at its two edges 1 m apart are 5.7 deg apart in elevation, inside the 8 deg
+// above the horizon that the cameras see past the own propellers from every direction (docs/flight.md).
+constexpr double kUvdarAltitudeBand_m = 0.05;
 
 void read_uvdar(MapReader& u, Scenario& s) {
   UvdarSettings& c = s.neighbors.uvdar;
