@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <tuple>
 
@@ -178,6 +179,17 @@ TEST(UvSensor, TheOwnPropellersHideANeighborAheadAndAbove) {
     }
   for (double d : {1.0, 1.5, 2.5})
     for (double az : {0.0, 20.0, -20.0}) EXPECT_EQ(view.unmasked_fraction(d, az, 14.0), 0.0) << d << " m, " << az << " deg";
+}
+
+// The table of docs/flight.md ("Holding the swarm level"); run with --gtest_also_run_disabled_tests.
+TEST(UvSensor, DISABLED_PrintThePropellersShadow) {
+  MaskedView view;
+  for (double az : {0.0, 20.0, 40.0, 140.0, 160.0, 180.0})
+    for (double d : {1.0, 1.5, 2.5}) {
+      std::printf("azimuth %3.0f deg, %.1f m:", az, d);
+      for (double el : {8.0, 10.0, 12.0, 14.0}) std::printf("  %2.0f deg up %.2f", el, view.unmasked_fraction(d, az, el));
+      std::printf("\n");
+    }
 }
 
 TEST(UvSensor, ATrunkInTheLineOfSightHidesTheTarget) {
