@@ -126,5 +126,17 @@ TEST(NeighborPerception, FullFlightWhileLandingNeighborsCountAtOurHeightAndLande
   EXPECT_TRUE(a.list(2.0, false, true).neighbors.empty());
 }
 
+TEST(NeighborPerception, TheGroundBoundsARangedFixBelowIt) {
+  const Vec3 own(0, 0, 2.7);
+  // A UAV on the ground 2.5 m away seen twice too far: 2.7 m beneath the ground.
+  const Vec3 too_far = own + 2.0 * (Vec3(2.5, 0, 0.0) - own);
+  const Vec3 bounded = bound_by_ground(own, too_far);
+  EXPECT_NEAR(bounded.x(), 2.5, 1e-12);
+  EXPECT_NEAR(bounded.y(), 0.0, 1e-12);
+  EXPECT_NEAR(bounded.z(), 0.0, 1e-12);
+  EXPECT_EQ(bound_by_ground(own, Vec3(3, 1, 0.4)), Vec3(3, 1, 0.4));       // Above the ground: as it is.
+  EXPECT_EQ(bound_by_ground(Vec3(0, 0, -0.1), Vec3(3, 1, -0.5)), Vec3(3, 1, -0.5));  // Our own height unknown.
+}
+
 }  // namespace
 }  // namespace uvswarm::agent

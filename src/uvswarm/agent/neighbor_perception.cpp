@@ -41,6 +41,11 @@ NeighborPerception::NeighborPerception(const NeighborPerceptionParams& params, c
   list_.ids.reserve(64);
 }
 
+Vec3 bound_by_ground(const Vec3& origin_W, const Vec3& z_W) {
+  if (!(z_W.z() < 0.0) || !(origin_W.z() > 0.0)) return z_W;
+  return origin_W + (origin_W.z() / (origin_W.z() - z_W.z())) * (z_W - origin_W);
+}
+
 void NeighborPerception::update(const NeighborInput& in) {
   const SensorFrame& frame = in.frame;
   if (in.swarming && swarm_start_t_s_ < 0.0) swarm_start_t_s_ = frame.t_s;
@@ -63,7 +68,7 @@ void NeighborPerception::update(const NeighborInput& in) {
         const geometry::Mat3 R = body_fixed ? geometry::Mat3(geometry::yaw_matrix(o.yaw_rad) * o.R_HB)
                                             : geometry::yaw_matrix(o.yaw_rad);
         const Vec3 bearing_W = fx.fix.markers == 1 ? Vec3(R * fx.fix.p_B) : Vec3::Zero();
-        const Vec3 z_W = o.p_W + R * fx.fix.p_B;
+        const Vec3 z_W = bound_by_ground(o.p_W, o.p_W + R * fx.fix.p_B);
         filter_.update(fx.id, z_W, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3, bearing_W);
         if (fx.fix.markers == 1) remember_ground_bearing(fx.id, o.p_W, bearing_W);
         else if (z_W.z() > kAirborneAbove_m) forget_grounded(fx.id);

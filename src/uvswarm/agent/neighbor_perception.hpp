@@ -76,6 +76,12 @@ struct NeighborList {
   std::vector<int> ids;                    ///< The ID each was perceived under (parallel to neighbors).
 };
 
+/// The ground bounds every ray below the horizon: a fix z_W seen from origin_W (both in W, the ground
+/// at z = 0) that lies beneath it is taken back along its ray to the ground (a one-marker fix sits at
+/// the ranging's 8 m prior, a two-marker range of a UAV seen from above can be twice too far); any
+/// other fix is returned as it is.
+Vec3 bound_by_ground(const Vec3& origin_W, const Vec3& z_W);
+
 class NeighborPerception {
  public:
   /// `model`: the swarm model's observation radius R_n and its reading of neighbor velocities.
