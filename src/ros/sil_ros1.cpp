@@ -159,11 +159,14 @@ class Link final : public Ros1Link {
     }
     nh_ = std::make_unique<ros::NodeHandle>();
     // A roscore of ours: its rosout reads /use_sim_time once, as it starts, and would then take every
-    // tick's /clock for nothing (two thread wake-ups each). Set it once rosout is up.
+    // tick's /clock for nothing (two thread wake-ups each). Set it once rosout has read it: rosout
+    // advertises /rosout_agg after its start-up (its node shows on the master before, with its services).
     if (roscore_) {
       const auto end = steady::now() + std::chrono::seconds(10);
-      for (std::vector<std::string> nodes; steady::now() < end; std::this_thread::sleep_for(std::chrono::milliseconds(20))) {
-        if (ros::master::getNodes(nodes) && std::find(nodes.begin(), nodes.end(), "/rosout") != nodes.end()) break;
+      for (ros::master::V_TopicInfo topics; steady::now() < end; std::this_thread::sleep_for(std::chrono::milliseconds(20))) {
+        if (ros::master::getTopics(topics) &&
+            std::any_of(topics.begin(), topics.end(), [](const ros::master::TopicInfo& t) { return t.name == "/rosout_agg"; }))
+          break;
         if (o.poll) o.poll();
       }
     }
