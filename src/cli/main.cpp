@@ -579,6 +579,7 @@ int cmd_uvdar_eval(const std::string& out_arg, std::uint64_t seed, int episodes,
     // Only the onboard ranging and neighbor-filter settings are taken from the scenario.
     const sim::Scenario sc = sim::load_scenario(scenario, sets);
     opt.ranging = sc.neighbors.uvdar.ranging;
+    opt.ranging.target_tilt_sigma_rad = sc.neighbors.uvdar.target_tilt_sigma_rad.value_or(0.0);  // Its targets are upright.
     opt.filter.decisive_reset = sc.neighbors.uvdar.decisive_reset;
   } else if (!sets.empty()) {
     throw world::InputError("--set needs --scenario (the settings are a scenario's)");
@@ -791,7 +792,7 @@ int main(int argc, char** argv) {
   std::string eval_scenario;
   eval->add_option("--scenario", eval_scenario,
                    "Take the onboard ranging and neighbor-filter settings (perception.neighbors.uvdar.yaw_grid, "
-                   "border_margin, outlier, unexplained_missing, misfit_to_bearing, refine_yaw, decisive_reset) from this scenario");
+                   "border_margin, outlier, unexplained_missing, misfit_to_bearing, refine_yaw, target_tilt_sigma, decisive_reset) from this scenario");
   eval->add_option("--set", sets, "Override a key of --scenario, e.g. --set perception.neighbors.uvdar.yaw_grid=144 (repeatable)");
   eval->add_flag("--quiet,-q", quiet, "Print nothing but errors");
   eval->footer("\nOne static observer with the default camera pair; episodes of 10 targets 2-15 m away, random\n"

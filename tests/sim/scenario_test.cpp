@@ -95,6 +95,18 @@ TEST(Scenario, TheFloorIsOnAndTheSensorMountsLevelByDefaultAndReachTheAgent) {
   EXPECT_THROW(load_scenario(kForest9, {"swarm.min_altitude=-1"}), world::InputError);
 }
 
+// The ranging allows for its targets' tilt where they tilt: body-fixed LEDs at full flight.
+TEST(Scenario, TheRangingAllowsForTheTargetsTiltWithBodyFixedLedsInFullFlight) {
+  const auto tilt = [](const Scenario& s) { return s.swarm.agent.neighbors.uvdar->ranging.target_tilt_sigma_rad; };
+  const std::string bf = "perception.neighbors.uvdar.body_fixed=true";
+  EXPECT_EQ(tilt(load_scenario(kForest9, {})), 0.0);
+  EXPECT_EQ(tilt(load_scenario(kForest9, {bf})), 0.1);
+  EXPECT_EQ(tilt(load_scenario(kForest9, {bf, "flight.model=kinematic"})), 0.0);
+  EXPECT_EQ(tilt(load_scenario(kForest9, {bf, "perception.neighbors.uvdar.target_tilt_sigma=0.05"})), 0.05);
+  EXPECT_EQ(tilt(load_scenario(kForest9, {"perception.neighbors.uvdar.target_tilt_sigma=0.2"})), 0.2);
+  EXPECT_THROW(load_scenario(kForest9, {"perception.neighbors.uvdar.target_tilt_sigma=-0.1"}), world::InputError);
+}
+
 TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
   const Scenario s = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
   ASSERT_GT(s.forest_requested, 0);

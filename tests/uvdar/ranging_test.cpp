@@ -99,6 +99,58 @@ TEST(Ranging, TwoMarkersGiveTheDistanceWithinTheYawAmbiguity) {
   }
 }
 
+// Targets whose LEDs tilt with their bodies (roll and pitch of 0.1 rad std, as in flight), seen with
+// two or three markers at 2-8 m: taken upright, the markers' height difference is explained by a
+// near range with a tight covariance; allowing for the tilt, the fixes stay within their covariance.
+TEST(Ranging, ATiltedTargetIsNotTakenForANearOne) {
+  const auto pts = quadrotor_layout().marker_points_B();
+  for (double tilt_sigma : {0.0, 0.1}) {
+    RangingParams params;
+    params.pixel_sigma_px = 0.1;
+    params.target_tilt_sigma_rad = tilt_sigma;
+    const Ranger r(default_camera(), default_camera_mounts()[0], quadrotor_layout(), params);
+    world::Rng rng(7, 0, 2);
+    int n = 0, near = 0;
+    double nees = 0.0, worst = 0.0;
+    for (int k = 0; k < 400; ++k) {
+      const double d = 2.0 + 6.0 * rng.uniform(), az = (rng.uniform() - 0.5) * 1.5;
+      const Vec3 p(d * std::sin(az), d * std::cos(az), (rng.uniform() - 0.5) * 0.5);
+      const double psi = 2.0 * std::numbers::pi * rng.uniform();
+      const Mat3 R = (Eigen::AngleAxisd(psi, Vec3::UnitZ()) * Eigen::AngleAxisd(0.1 * rng.normal(), Vec3::UnitX()) *
+                      Eigen::AngleAxisd(0.1 * rng.normal(), Vec3::UnitY()))
+                         .toRotationMatrix();
+      std::vector<int> vis;
+      r.visible_points(p, psi, vis);
+      if (vis.size() < 2) continue;
+      std::vector<MarkerPixel> m;
+      for (int j : vis) {
+        const Vec3 q = p + R * pts[static_cast<std::size_t>(j)];
+        const Pixel px = project_C(r.model(), r.mount().R_BC.transpose() * (q - r.mount().t_BC_m));
+        m.push_back({px.col_px + 0.1 * rng.normal(), px.row_px + 0.1 * rng.normal()});
+      }
+      RelativeFix f;
+      if (!r.estimate(m, f)) continue;
+      const Vec3 e = f.p_B - p;
+      nees += e.dot(f.cov_B.ldlt().solve(e)) / 3.0;
+      worst = std::min(worst, (f.p_B.norm() - p.norm()) / p.norm());
+      if (f.p_B.norm() < 0.7 * p.norm()) ++near;
+      ++n;
+    }
+    // (Measured: upright, 89 of 397 fixes nearer than 70 % of the range, the worst 85 % too near,
+    // NEES/dof 1.8e4; allowing for the tilt, none, 11 %, 1.0.)
+    ASSERT_GT(n, 300);
+    if (tilt_sigma == 0.0) {
+      EXPECT_GT(near, n / 10);
+      EXPECT_GT(nees / n, 100.0);
+    } else {
+      EXPECT_EQ(near, 0);
+      EXPECT_GT(worst, -0.25);
+      EXPECT_GT(nees / n, 0.5);
+      EXPECT_LT(nees / n, 2.0);
+    }
+  }
+}
+
 TEST(Ranging, CovarianceIsConsistentUnderPixelNoise) {
   // NEES of 3-marker fixes with the noise the ranger assumes: about 3 on average.
   const Ranger r = left_ranger(0.5);

@@ -56,6 +56,9 @@ struct UvdarSettings {
   /// The onboard ranging's options (keys yaw_grid, border_margin, outlier, unexplained_missing,
   /// misfit_to_bearing; all off or at the 2026-12-15 values by default: docs/uvdar.md "Ranging options").
   uvdar::RangingParams ranging;
+  /// The targets' roll and pitch std the ranging allows for (key target_tilt_sigma), rad; unset: the
+  /// flight tilt with body-fixed LEDs at full flight, else 0 (resolve_agent_config).
+  std::optional<double> target_tilt_sigma_rad;
   bool decisive_reset = false;           ///< The neighbor filter restarts a track at a rejected >= 3-marker fix.
 };
 

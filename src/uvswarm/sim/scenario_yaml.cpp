@@ -201,6 +201,9 @@ void read_swarm(MapReader& r, Scenario& s) {
 // says otherwise: two UAVs at its two edges 1 m apart are 5.7 deg apart in elevation, inside the 8 deg
 // above the horizon that the cameras see past the own propellers from every direction (docs/flight.md).
 constexpr double kUvdarAltitudeBand_m = 0.05;
+// A UAV in flight rolls and pitches with about this std per axis (forest_9, full flight: tilt median
+// 7.2 deg, 90th percentile 11.9 deg, a Rayleigh law of sigma 6 deg: docs/uvdar.md), rad.
+constexpr double kFlightTiltSigma_rad = 0.1;
 
 void read_uvdar(MapReader& u, Scenario& s) {
   UvdarSettings& c = s.neighbors.uvdar;
@@ -232,6 +235,7 @@ void read_uvdar(MapReader& u, Scenario& s) {
   rg.unexplained_missing_weight = u.number("unexplained_missing", rg.unexplained_missing_weight, 0.0, 1.0);
   rg.misfit_to_bearing = u.boolean("misfit_to_bearing", rg.misfit_to_bearing);
   rg.refine_yaw = u.boolean("refine_yaw", rg.refine_yaw);
+  if (u.has("target_tilt_sigma")) c.target_tilt_sigma_rad = u.number("target_tilt_sigma", 0.0, 0.0, 0.5);
   c.decisive_reset = u.boolean("decisive_reset", c.decisive_reset);
   u.finish();
 }
@@ -438,6 +442,7 @@ void resolve_agent_config(Scenario& s, MapReader& r) {
     pc.layout = u.led_layout;
     pc.mounts = uvdar::camera_rig(u.cameras);
     pc.ranging = u.ranging;
+    pc.ranging.target_tilt_sigma_rad = u.target_tilt_sigma_rad.value_or(u.body_fixed && fc ? kFlightTiltSigma_rad : 0.0);
     ag.neighbors.uvdar_filter.decisive_reset = u.decisive_reset;
     if (s.neighbors.model == NeighborModel::kUvdarPoints && u.pixel_sigma_px > 0.0) pc.ranging.pixel_sigma_px = u.pixel_sigma_px;
     if (s.swarm.count > pc.codebook.size())

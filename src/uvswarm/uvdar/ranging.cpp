@@ -262,13 +262,15 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
       // cell (a Gaussian prior of the cell's width / sqrt(12) about its centre: the cells' Gaussians
       // together are about flat over the turn).
       const bool yaw_free = params_.refine_yaw;
+      const double tilt2 = params_.target_tilt_sigma_rad * params_.target_tilt_sigma_rad;
       Mat4 H = Mat4::Identity();
-      double chi2 = 0.0, dpsi = 0.0;
+      double chi2 = 0.0, dpsi = 0.0, norm = 1.0;
       bool ok = true;
       for (int it = 0; it <= params_.iterations && ok; ++it) {
         H.setZero();
         Vec4 g = Vec4::Zero();
         chi2 = 0.0;
+        norm = 1.0;
         for (int k = 0; k < n; ++k) {
           const Observation& o = obs_all[order[static_cast<std::size_t>(k)]];
           const Vec3 a = arm(psi + dpsi, set[static_cast<std::size_t>(k)]);
@@ -276,10 +278,25 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
           const double rho = q.norm();
           if (!(rho > 1e-6)) { ok = false; break; }
           const Vec3 d = q / rho;
-          const Eigen::Vector2d e = o.basis * d * o.inv_sigma;
+          Eigen::Vector2d e = o.basis * d * o.inv_sigma;
           Eigen::Matrix<double, 2, 4> J;
           J.leftCols<3>() = o.basis * ((Mat3::Identity() - d * d.transpose()) / rho) * o.inv_sigma;
           J.col(3) = J.leftCols<3>() * Vec3::UnitZ().cross(a);
+          if (tilt2 > 0.0) {
+            // The marker moves by theta x a for a tilt theta = (roll, pitch, 0): whiten by the pixel
+            // noise plus that motion's angular covariance (in pixel-noise units); the likelihood's
+            // 1/sqrt(det) goes into the hypothesis's weight, so that ranges compare fairly.
+            Mat3 C;
+            C << a.z() * a.z(), 0.0, -a.z() * a.x(), 0.0, a.z() * a.z(), -a.z() * a.y(), -a.z() * a.x(), -a.z() * a.y(),
+                a.x() * a.x() + a.y() * a.y();
+            const double s = o.inv_sigma / rho;
+            const Eigen::Matrix2d S = Eigen::Matrix2d::Identity() + tilt2 * s * s * (o.basis * C * o.basis.transpose());
+            const Eigen::LLT<Eigen::Matrix2d> llt(S);
+            const Eigen::Matrix2d L = llt.matrixL();
+            e = L.triangularView<Eigen::Lower>().solve(e);
+            J = L.triangularView<Eigen::Lower>().solve(J);
+            norm /= L(0, 0) * L(1, 1);
+          }
           H += J.transpose() * J;
           g += J.transpose() * e;
           chi2 += e.squaredNorm();
@@ -308,7 +325,7 @@ void Ranger::search(const Observation* obs_all, const int* use, int n, const Vec
       // The position's covariance: with the yaw free, its marginal (the yaw's uncertainty included).
       const Mat3 cov = yaw_free ? Mat3(H.inverse().topLeftCorner<3, 3>()) : Mat3(H.topLeftCorner<3, 3>().inverse());
       if (!cov.allFinite()) continue;
-      mix.add(q0, cov, chi2, prior, psi + dpsi);
+      mix.add(q0, cov, chi2, prior * norm, psi + dpsi);
     }
   }
 }

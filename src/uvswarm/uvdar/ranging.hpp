@@ -56,6 +56,9 @@ struct RangingParams {
   double outlier_px = 0.0;                ///< > 0: with >= 3 markers and no fit within this noise, each marker in turn is left out, px.
   bool misfit_to_bearing = false;         ///< A fit beyond its chi^2 0.999 gate becomes a bearing (the markers' mean ray).
   bool refine_yaw = true;                 ///< Each hypothesis's yaw is refined with its position, within its grid cell.
+  /// Std of the target's roll and pitch, rad: LEDs fixed to a body that tilts in flight move its
+  /// markers by (tilt x arm), added to each marker's angular noise (0: upright targets).
+  double target_tilt_sigma_rad = 0.0;
 };
 
 /// A marker in one camera's image.
