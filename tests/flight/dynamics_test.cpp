@@ -178,3 +178,34 @@ TEST(Dynamics, GroundContactNoSinkingNoSlidingAndTakeOff) {
 
 }  // namespace
 }  // namespace uvswarm::flight
+
+namespace uvswarm::flight {
+namespace {
+
+TEST(DynamicsFaults, AThrustShareScalesOneMotorsThrustAndItsTorque) {
+  // The wrench is linear in the motor thrusts: motor 0 at share f gives A (F with F_0 -> f F_0).
+  const Dynamics d{Airframe(f550())};
+  const RigidBodyState hover = d.hovering(Vec3(0, 0, 10), 0.0);
+  MotorVector share = MotorVector::Ones(d.airframe().motor_count());
+  EXPECT_EQ(d.wrench(hover.rpm, share), d.wrench(hover.rpm)) << "a whole share is the healthy wrench, exactly";
+  EXPECT_EQ(d.wrench(hover.rpm, MotorVector()), d.wrench(hover.rpm)) << "no share: healthy";
+  share[0] = 0.25;
+  const double F0 = d.airframe().thrust_from_rpm(hover.rpm[0]);
+  const Eigen::Vector4d lost = d.airframe().allocation().col(0) * (0.75 * F0);
+  EXPECT_LT((d.wrench(hover.rpm, share) - (d.wrench(hover.rpm) - lost)).norm(), 1e-12);
+
+  // Stepped: the healthy body hovers; the one with the damaged motor sinks and turns.
+  RigidBodyState healthy = hover, damaged = hover;
+  damaged.thrust_share = share;
+  const MotorVector u = MotorVector::Constant(d.airframe().motor_count(), d.airframe().hover_throttle());
+  for (int k = 0; k < 50; ++k) {
+    d.step(healthy, u, 0.01);
+    d.step(damaged, u, 0.01);
+  }
+  EXPECT_LT(healthy.omega_B.norm(), 1e-6);
+  EXPECT_GT(damaged.omega_B.norm(), 0.1) << "the lost thrust's roll/pitch torque";
+  EXPECT_LT(damaged.v_W.z(), healthy.v_W.z() - 0.05) << "an eighth of the lift is missing";
+}
+
+}  // namespace
+}  // namespace uvswarm::flight

@@ -59,6 +59,12 @@ Eigen::Vector4d Dynamics::wrench(const MotorVector& rpm) const {
   return airframe_.allocation() * (kf * rpm.array().square()).matrix();
 }
 
+Eigen::Vector4d Dynamics::wrench(const MotorVector& rpm, const MotorVector& share) const {
+  if (share.size() == 0) return wrench(rpm);
+  const double kf = airframe_.params().thrust_coefficient_N_per_rpm2;
+  return airframe_.allocation() * (kf * rpm.array().square() * share.array()).matrix();
+}
+
 Dynamics::Rate Dynamics::rate(const Vec3& v_W, const Mat3& R_WB, const Vec3& omega_B,
                               const Eigen::Vector4d& w) const {
   const Mat3& J = airframe_.inertia_B();
@@ -73,7 +79,7 @@ Dynamics::Rate Dynamics::rate(const Vec3& v_W, const Mat3& R_WB, const Vec3& ome
 
 void Dynamics::substep(RigidBodyState& s, const MotorVector& rpm_cmd, double h) const {
   const double decay = std::exp(-h / airframe_.params().motor_time_constant_s);
-  const Eigen::Vector4d w = wrench(s.rpm);
+  const Eigen::Vector4d w = wrench(s.rpm, s.thrust_share);
   // Resting and not lifted by the thrust: static friction holds the body; only the motors move.
   if (s.on_ground && (w[0] / airframe_.mass_kg()) * s.R_WB(2, 2) - kGravity_mps2 <= 0.0) {
     s.rpm = rpm_cmd + (s.rpm - rpm_cmd) * decay;
@@ -96,7 +102,7 @@ void Dynamics::substep(RigidBodyState& s, const MotorVector& rpm_cmd, double h) 
   s.rpm = rpm_cmd + (s.rpm - rpm_cmd) * decay;
 
   // 5. Ground contact: rest if the forces at the new speeds would not lift the body, else take off.
-  const Eigen::Vector4d w_end = wrench(s.rpm);
+  const Eigen::Vector4d w_end = wrench(s.rpm, s.thrust_share);
   s.on_ground = false;
   if (s.p_W.z() <= params_.ground_z_m) {
     s.p_W.z() = params_.ground_z_m;
@@ -117,6 +123,8 @@ void Dynamics::step(RigidBodyState& s, const MotorVector& throttle, double dt_s)
   UVSWARM_CHECK(dt_s > 0.0, "dynamics: dt must be positive");
   UVSWARM_CHECK(throttle.size() == airframe_.motor_count() && s.rpm.size() == airframe_.motor_count(),
                 "dynamics: one throttle and one speed per motor");
+  UVSWARM_CHECK(s.thrust_share.size() == 0 || s.thrust_share.size() == airframe_.motor_count(),
+                "dynamics: no thrust share, or one per motor");
   MotorVector rpm_cmd(throttle.size());
   for (int i = 0; i < throttle.size(); ++i) rpm_cmd[i] = airframe_.rpm_from_throttle(throttle[i]);
   const int n = std::max(1, static_cast<int>(std::ceil(dt_s / params_.max_substep_s - 1e-9)));

@@ -3,7 +3,7 @@
 //
 // REFERENCE §3:  p' = v;  v' = -g e3 + (T/m) R e3 - (c_d pi l² |v| / m) v;  R' = R [omega]x;
 //                omega' = J⁻¹ (tau - omega x J omega),
-// with the wrench [T, tau] = A F (airframe.hpp), F_i = k_f rpm_i². One step of length dt is split into
+// with the wrench [T, tau] = A F (airframe.hpp), F_i = k_f rpm_i² (times thrust_share_i when set). One step of length dt is split into
 // equal sub-steps of at most `max_substep_s`; in each sub-step:
 //   1. the motor speeds are held: the wrench comes from the speeds at the sub-step's start;
 //   2. classical RK4 on (p, v, R, omega), R integrated as a 3x3 matrix;
@@ -32,6 +32,9 @@ struct RigidBodyState {
   MotorVector rpm;              ///< Motor speeds, rpm, one per motor.
   Vec3 a_W = Vec3::Zero();      ///< Linear acceleration at the end of the last step (0 at rest), m/s².
   bool on_ground = false;       ///< Resting on the ground (see the file comment).
+  /// Per motor, the share of k_f rpm² it delivers (and of its reaction torque), [0, 1]; empty: every
+  /// motor whole. A damaged motor or propeller (the simulator's motor fault, sim/faults.hpp).
+  MotorVector thrust_share;
 };
 
 struct DynamicsParams {
@@ -57,6 +60,8 @@ class Dynamics {
 
   /// The wrench the motors produce at speeds `rpm`: [T (N, along z_B), tau_B (N·m)].
   Eigen::Vector4d wrench(const MotorVector& rpm) const;
+  /// The same with motor i delivering share[i] of its thrust (empty `share`: wrench(rpm)).
+  Eigen::Vector4d wrench(const MotorVector& rpm, const MotorVector& share) const;
 
   /// What an ideal accelerometer measures: the specific force R_WBᵀ (a_W + g e3) in B, m/s².
   Vec3 specific_force_B(const RigidBodyState& s) const;
