@@ -93,7 +93,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"NegativeRadius",
                  "name: x\nduration: 5\nworld:\n  cylinders:\n    - {center: [1, 2], radius: -0.5}\nswarm:\n  count: 2\n",
                  5, "'world.cylinders.0.radius' must be > 0, got -0.5"},
-        BadInput{"MissingFile", nullptr, 1, "cannot read the file (no such file)"}),
+        BadInput{"MissingFile", nullptr, 1, "cannot read the file (no such file)"},
+        BadInput{"FaultNegativeDuration",
+                 "name: x\nduration: 5\nswarm:\n  count: 2\nflight: {model: full}\nfaults:\n"
+                 "  gnss_outage: {start: 1, duration: -2}\n",
+                 7, "'faults.gnss_outage.duration' must be >= 0, got -2"},
+        BadInput{"FaultUnknownCamera",
+                 "name: x\nduration: 5\nswarm:\n  count: 2\nperception:\n  neighbors: {model: uvdar-points}\n"
+                 "faults:\n  camera_dark: {camera: front, start: 1}\n",
+                 8, "'faults.camera_dark.camera' must be one of all, left, right, back (the 'three' rig), got 'front'"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 
 TEST(Cli, BadOverrideNamesTheOverride) {

@@ -12,6 +12,7 @@
 #include "uvswarm/agent/onboard.hpp"
 #include "uvswarm/flight/airframe.hpp"
 #include "uvswarm/lidar/scanner.hpp"
+#include "uvswarm/sim/faults.hpp"
 #include "uvswarm/uvdar/blink.hpp"
 #include "uvswarm/uvdar/led_layout.hpp"
 #include "uvswarm/uvdar/ranging.hpp"
@@ -155,6 +156,7 @@ struct Scenario {
   ObstaclePerception obstacles;
   FlightParams flight;
   OutputSpec output;
+  FaultSpec faults;                 ///< Injected sensor and motor faults (none unless the file's `faults:` sets them).
   std::vector<std::string> warnings;  ///< Settings that were accepted but have no effect (printed by the CLI).
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/uvdar/camera_rig.hpp"
 #include "uvswarm/world/dart_grid.hpp"
 #include "uvswarm/world/random.hpp"
 #include "uvswarm/world/yaml_reader.hpp"
@@ -25,6 +26,7 @@ std::string to_string(NeighborModel m) {
 }
 std::string to_string(ObstacleModel m) { return m == ObstacleModel::kKnown ? "known" : "lidar"; }
 std::string to_string(FlightModel m) { return m == FlightModel::kKinematic ? "kinematic" : "full"; }
+std::string to_string(LaserFaultMode m) { return m == LaserFaultMode::kNone ? "none" : "garbage"; }
 
 namespace {
 
@@ -347,6 +349,103 @@ void read_output(std::optional<MapReader> r, Scenario& s) {
   r->finish();
 }
 
+// faults.<name>.{start, duration}: a window of simulated time.
+FaultWindow read_window(MapReader& f) {
+  FaultWindow w;
+  w.start_s = f.number("start", w.start_s, 0.0, kInf);
+  w.duration_s = f.number("duration", w.duration_s, 0.0, kInf);
+  return w;
+}
+
+// faults: read after the levels and the swarm, which each fault is checked against. A fault on a
+// sensor the scenario does not simulate would inject nothing: an error, not a silent no-op.
+void read_faults(MapReader& r, Scenario& s) {
+  FaultSpec& fs = s.faults;
+  const bool full = s.flight.model == FlightModel::kFull;
+  const bool uvdar_level = s.neighbors.model == NeighborModel::kUvdar || s.neighbors.model == NeighborModel::kUvdarPoints;
+  const bool lidar_level = s.obstacles.model == ObstacleModel::kLidar;
+  const auto need = [&](const std::string& key, bool ok, const std::string& level) {
+    if (!ok) r.fail(key, "'faults." + key + "' needs " + level + " (it is injected there)");
+  };
+  const std::string full_level = "flight.model 'full'";
+  const std::string uvdar_level_name = "perception.neighbors.model 'uvdar' or 'uvdar-points'";
+  // After finish(): a misspelt key is reported as unknown, not as the one it was meant to be.
+  const auto required = [](const MapReader& f, const std::string& key) {
+    if (!f.has(key)) f.fail("", "'" + f.path() + "' needs '" + key + "'");
+  };
+  if (auto f = r.map("gnss_outage")) {
+    need("gnss_outage", full, full_level);
+    fs.gnss_outage = GnssOutageFault{read_window(*f)};
+    f->finish();
+  }
+  if (auto f = r.map("gnss_jump")) {
+    need("gnss_jump", full, full_level);
+    GnssJumpFault g;
+    g.t_s = f->number("t", g.t_s, 0.0, kInf);
+    // A number: a horizontal jump along x of W; a list: the whole offset in W.
+    if (f->is_list("metres")) g.offset_W = f->vec3("metres", g.offset_W);
+    else g.offset_W.x() = f->number("metres", 0.0);
+    f->finish();
+    required(*f, "metres");
+    fs.gnss_jump = g;
+  }
+  if (auto f = r.map("imu_bias")) {
+    need("imu_bias", full, full_level);
+    ImuBiasFault b;
+    b.t_s = f->number("t", b.t_s, 0.0, kInf);
+    b.accel_mps2 = f->number("accel", b.accel_mps2);
+    b.gyro_radps = f->number("gyro", b.gyro_radps);
+    fs.imu_bias = b;
+    f->finish();
+  }
+  if (auto f = r.map("camera_dark")) {
+    need("camera_dark", uvdar_level, uvdar_level_name);
+    CameraDarkFault c;
+    c.camera = f->text("camera", c.camera);
+    const std::string& rig = s.neighbors.uvdar.cameras;
+    std::string names = "all";
+    const std::vector<uvdar::CameraMount> mounts = uvdar::camera_rig(rig);
+    for (std::size_t k = 0; k < mounts.size(); ++k) {
+      names += ", " + mounts[k].name;
+      if (mounts[k].name == c.camera) c.camera_index = static_cast<int>(k);
+    }
+    if (c.camera != "all" && c.camera_index < 0)
+      f->fail("camera", "'faults.camera_dark.camera' must be one of " + names + " (the '" + rig + "' rig), got '" +
+                            c.camera + "'");
+    c.window = read_window(*f);
+    fs.camera_dark = c;
+    f->finish();
+  }
+  if (auto f = r.map("laser")) {
+    need("laser", lidar_level, "perception.obstacles.model 'lidar'");
+    LaserFault l;
+    l.mode = f->choice("mode", "none", {"none", "garbage"}) == "none" ? LaserFaultMode::kNone : LaserFaultMode::kGarbage;
+    l.window = read_window(*f);
+    fs.laser = l;
+    f->finish();
+  }
+  if (auto f = r.map("uvdar_latency")) {
+    need("uvdar_latency", uvdar_level, uvdar_level_name);
+    UvdarLatencyFault u;
+    u.delay_s = f->number("seconds", 0.0, 0.0, 10.0, kExclusive);
+    u.window = read_window(*f);
+    f->finish();
+    required(*f, "seconds");
+    fs.uvdar_latency = u;
+  }
+  if (auto f = r.map("motor")) {
+    need("motor", full, full_level);
+    MotorFault m;
+    m.agent = f->integer("agent", m.agent, 0, s.swarm.count - 1);
+    m.t_s = f->number("t", m.t_s, 0.0, kInf);
+    m.thrust_fraction = f->number("thrust_fraction", m.thrust_fraction, 0.0, 1.0);
+    f->finish();
+    required(*f, "thrust_fraction");
+    fs.motor = m;
+  }
+  r.finish();
+}
+
 // Dart throwing in the start ellipsoid; deterministic from the seed. `horizontal`: the spacing is
 // measured in the ground plane (the full flight level takes off from the spots below the start
 // positions, so two positions stacked in 3D would share the ground).
@@ -515,6 +614,7 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
   read_perception(r.map("perception"), s);
   read_flight(r.map("flight"), s);
   read_output(r.map("output"), s);
+  if (auto f = r.map("faults")) read_faults(*f, s);
   r.finish();
 
   // Start positions, then the forest around them.

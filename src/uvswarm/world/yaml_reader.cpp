@@ -104,6 +104,11 @@ bool MapReader::has(const std::string& key) const {
   return n.IsDefined() && !n.IsNull();
 }
 
+bool MapReader::is_list(const std::string& key) const {
+  const YAML::Node n = node_[key];
+  return n.IsDefined() && n.IsSequence();
+}
+
 std::string MapReader::where(const YAML::Node& node, const std::string& key_path) const {
   // A value set on the command line is reported as the override that set it (or its parent's).
   for (std::string k = key_path; !k.empty();) {

@@ -46,6 +46,8 @@ class MapReader {
   MapReader(const YAML::Node& node, std::string path, std::shared_ptr<const YamlSource> source);
 
   bool has(const std::string& key) const;
+  /// True when `key` is present and its value is a list.
+  bool is_list(const std::string& key) const;
   /// True when `key`'s value came from a --set override rather than the file.
   bool overridden(const std::string& key) const { return source_->overrides.count(dotted(key)) > 0; }
   const std::string& path() const { return path_; }

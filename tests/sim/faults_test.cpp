@@ -1,0 +1,171 @@
+// The scenario's `faults:` map (sim/faults.hpp, read by scenario_yaml.cpp): every key is read, set
+// with --set and checked, with one located message per bad value.
+#include "uvswarm/sim/faults.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../world/test_files.hpp"
+#include "uvswarm/sim/scenario.hpp"
+
+namespace uvswarm::sim {
+namespace {
+
+using test::error_of;
+using test::ScratchDir;
+
+const std::string kOpen4 = std::string(UVSWARM_SOURCE_DIR) + "/scenarios/open_4.yaml";
+
+// A small scenario at the complete system (UVDAR points, the laser, full flight), for faults: text.
+const std::string kComplete =
+    "name: t\n"
+    "duration: 2\n"
+    "swarm:\n"
+    "  count: 2\n"
+    "  start: {positions: [[0, 0, 2], [0, 4, 2]]}\n"
+    "  goal: [10, 0, 2]\n"
+    "perception:\n"
+    "  neighbors: {model: uvdar-points}\n"
+    "  obstacles: {model: lidar}\n"
+    "flight: {model: full}\n";
+
+TEST(FaultsSchema, NoFaultsByDefault) {
+  const Scenario s = load_scenario(kOpen4, {});
+  EXPECT_FALSE(s.faults.any());
+}
+
+TEST(FaultsSchema, EveryFaultIsReadFromTheFile) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kComplete +
+                                                   "faults:\n"
+                                                   "  gnss_outage: {start: 30, duration: 5}\n"
+                                                   "  gnss_jump: {t: 12, metres: 3}\n"
+                                                   "  imu_bias: {t: 4, accel: 0.2, gyro: -0.01}\n"
+                                                   "  camera_dark: {camera: back, start: 1, duration: 2}\n"
+                                                   "  laser: {start: 3, duration: 1, mode: garbage}\n"
+                                                   "  uvdar_latency: {start: 2, duration: 4, seconds: 0.2}\n"
+                                                   "  motor: {agent: 1, t: 7, thrust_fraction: 0.3}\n");
+  const Scenario s = load_scenario(path, {});
+  const FaultSpec& f = s.faults;
+  ASSERT_TRUE(f.any());
+  EXPECT_EQ(f.gnss_outage->window.start_s, 30.0);
+  EXPECT_EQ(f.gnss_outage->window.duration_s, 5.0);
+  EXPECT_EQ(f.gnss_jump->t_s, 12.0);
+  EXPECT_EQ(f.gnss_jump->offset_W, Vec3(3, 0, 0)) << "a number: along x of W";
+  EXPECT_EQ(f.imu_bias->t_s, 4.0);
+  EXPECT_EQ(f.imu_bias->accel_mps2, 0.2);
+  EXPECT_EQ(f.imu_bias->gyro_radps, -0.01);
+  EXPECT_EQ(f.camera_dark->camera, "back");
+  EXPECT_EQ(f.camera_dark->camera_index, 2) << "the 'three' rig: left, right, back";
+  EXPECT_TRUE(f.camera_dark->covers(2));
+  EXPECT_FALSE(f.camera_dark->covers(0));
+  EXPECT_EQ(f.laser->mode, LaserFaultMode::kGarbage);
+  EXPECT_EQ(f.laser->window.start_s, 3.0);
+  EXPECT_EQ(f.uvdar_latency->delay_s, 0.2);
+  EXPECT_EQ(f.uvdar_latency->window.duration_s, 4.0);
+  EXPECT_EQ(f.motor->agent, 1);
+  EXPECT_EQ(f.motor->t_s, 7.0);
+  EXPECT_EQ(f.motor->thrust_fraction, 0.3);
+}
+
+TEST(FaultsSchema, EveryKeyIsSetWithSetAndTheDefaultsFillTheRest) {
+  const Scenario s = load_scenario(kOpen4, {"faults.gnss_outage.start=30", "faults.gnss_jump.metres=[1, -2, 0.5]",
+                                            "faults.camera_dark.start=3", "faults.laser.duration=2",
+                                            "faults.uvdar_latency.seconds=0.1", "faults.motor.thrust_fraction=0",
+                                            "faults.imu_bias.gyro=0.05"});
+  const FaultSpec& f = s.faults;
+  EXPECT_EQ(f.gnss_outage->window.start_s, 30.0);
+  EXPECT_TRUE(std::isinf(f.gnss_outage->window.duration_s)) << "no duration: to the end of the run";
+  EXPECT_EQ(f.gnss_jump->t_s, 0.0);
+  EXPECT_EQ(f.gnss_jump->offset_W, Vec3(1, -2, 0.5));
+  EXPECT_EQ(f.camera_dark->camera, "all");
+  EXPECT_EQ(f.camera_dark->camera_index, -1);
+  EXPECT_TRUE(f.camera_dark->covers(1));
+  EXPECT_EQ(f.laser->mode, LaserFaultMode::kNone);
+  EXPECT_EQ(f.laser->window.start_s, 0.0);
+  EXPECT_EQ(f.laser->window.duration_s, 2.0);
+  EXPECT_EQ(f.uvdar_latency->delay_s, 0.1);
+  EXPECT_EQ(f.motor->agent, 0);
+  EXPECT_EQ(f.motor->thrust_fraction, 0.0);
+  EXPECT_EQ(f.imu_bias->accel_mps2, 0.0);
+  EXPECT_EQ(f.imu_bias->gyro_radps, 0.05);
+  EXPECT_FALSE(load_scenario(kOpen4, {}).faults.any()) << "the file itself has none";
+}
+
+TEST(FaultsSchema, AWindowHoldsItsStartAndNotItsEnd) {
+  const FaultWindow w{2.0, 0.5};
+  EXPECT_FALSE(w.contains(1.99));
+  EXPECT_TRUE(w.contains(2.0));
+  EXPECT_TRUE(w.contains(2.0 - 1e-12)) << "a tick time a rounding below the start";
+  EXPECT_TRUE(w.contains(2.49));
+  EXPECT_FALSE(w.contains(2.5));
+  EXPECT_FALSE((FaultWindow{2.0, 0.0}).contains(2.0)) << "an empty window";
+  EXPECT_TRUE(FaultWindow{}.contains(1e6)) << "the default: the whole run";
+}
+
+// ---- Errors: one located line each ------------------------------------------------------------
+
+TEST(FaultsErrors, BadValuesNameTheKeyAndItsPlace) {
+  ScratchDir dir;
+  const auto error_with = [&](const std::string& faults) {
+    const std::string path = dir.write("s.yaml", kComplete + "faults:\n" + faults);
+    return error_of([&] { load_scenario(path, {}); }).substr(path.size());
+  };
+  // Line 12 is the first line under faults:.
+  EXPECT_EQ(error_with("  gnss_outage: {start: 3, duration: -1}\n"),
+            ":12:37: 'faults.gnss_outage.duration' must be >= 0, got -1");
+  EXPECT_EQ(error_with("  laser: {start: -2}\n"), ":12:18: 'faults.laser.start' must be >= 0, got -2");
+  EXPECT_EQ(error_with("  camera_dark: {camera: front}\n"),
+            ":12:25: 'faults.camera_dark.camera' must be one of all, left, right, back (the 'three' rig), got 'front'");
+  EXPECT_EQ(error_with("  motor: {thrust_fraction: 1.5}\n"),
+            ":12:28: 'faults.motor.thrust_fraction' must be in [0, 1], got 1.5");
+  EXPECT_EQ(error_with("  motor: {agent: 2, thrust_fraction: 0.5}\n"), ":12:18: 'faults.motor.agent' must be in [0, 1], got 2");
+  EXPECT_EQ(error_with("  motor: {agent: -1, thrust_fraction: 0.5}\n"), ":12:18: 'faults.motor.agent' must be in [0, 1], got -1");
+  EXPECT_EQ(error_with("  uvdar_latency: {seconds: 0}\n"), ":12:28: 'faults.uvdar_latency.seconds' must be in (0, 10], got 0");
+  EXPECT_EQ(error_with("  laser: {mode: off}\n"), ":12:17: 'faults.laser.mode' must be one of none, garbage, got 'off'");
+  EXPECT_EQ(error_with("  gnss_jump: {t: 3}\n"), ":12:14: 'faults.gnss_jump' needs 'metres'");
+  EXPECT_EQ(error_with("  motor: {agent: 0}\n"), ":12:10: 'faults.motor' needs 'thrust_fraction'");
+  EXPECT_EQ(error_with("  gnss_jump: {metres: [1, 2]}\n"), ":12:23: 'faults.gnss_jump.metres' must be a list [x, y, z]");
+  EXPECT_EQ(error_with("  gnss_outage: 5\n"), ":12:16: 'faults.gnss_outage' must be a map of key: value");
+}
+
+TEST(FaultsErrors, UnknownKeysInsideFaultsAndInsideAFault) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kComplete + "faults:\n  gnss_outgae: {start: 3}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":12:3: unknown key 'faults.gnss_outgae' (did you mean 'faults.gnss_outage'?)");
+  const std::string inner = dir.write("t.yaml", kComplete + "faults:\n  laser: {start: 3, lenght: 2}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(inner, {}); }), inner + ":12:21: unknown key 'faults.laser.lenght'");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"faults.motor.thrust=0.5"}); }),
+            "--set faults.motor.thrust=0.5: unknown key 'faults.motor.thrust'");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"faults.gnss_outage.strat=1"}); }),
+            "--set faults.gnss_outage.strat=1: unknown key 'faults.gnss_outage.strat' (did you mean 'faults.gnss_outage.start'?)");
+}
+
+TEST(FaultsErrors, AFaultNeedsTheLevelItIsInjectedAt) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kComplete + "faults:\n  camera_dark: {camera: left}\n");
+  EXPECT_EQ(error_of([&] { load_scenario(path, {"perception.neighbors.model=noisy"}); }),
+            path + ":12:16: 'faults.camera_dark' needs perception.neighbors.model 'uvdar' or 'uvdar-points' (it is injected there)");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.model=ideal", "faults.uvdar_latency.seconds=0.1"}); }),
+            "--set faults.uvdar_latency.seconds=0.1: 'faults.uvdar_latency' needs perception.neighbors.model 'uvdar' or "
+            "'uvdar-points' (it is injected there)");
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.obstacles.model=known", "faults.laser.mode=none"}); }),
+            "--set faults.laser.mode=none: 'faults.laser' needs perception.obstacles.model 'lidar' (it is injected there)");
+  for (const char* key : {"faults.gnss_outage.start=1", "faults.gnss_jump.metres=1", "faults.imu_bias.accel=1",
+                          "faults.motor.thrust_fraction=0.5"}) {
+    const std::string name = std::string(key).substr(7, std::string(key).find('.', 7) - 7);
+    EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"flight.model=kinematic", key}); }),
+              "--set " + std::string(key) + ": 'faults." + name + "' needs flight.model 'full' (it is injected there)");
+  }
+  // The camera's name is the rig's: 'back' is not on the paper's.
+  EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.cameras=paper", "faults.camera_dark.camera=back"}); }),
+            "--set faults.camera_dark.camera=back: 'faults.camera_dark.camera' must be one of all, left, right (the 'paper' "
+            "rig), got 'back'");
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
