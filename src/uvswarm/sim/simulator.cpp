@@ -221,7 +221,7 @@ void Simulator::fly(int begin, int end) {
   if (flight_) {
     // Full flight: the rigid body under the agent's motor commands; SimState follows it.
     for (int i = begin; i < end; ++i) {
-      flight_->fly(i, commands_[i].throttle, dt, state_.p_W[i], state_.v_W[i], state_.yaw_rad[i], state_.R_HB[i]);
+      flight_->fly(i, commands_[i].throttle, state_.t_s, dt, state_.p_W[i], state_.v_W[i], state_.yaw_rad[i], state_.R_HB[i]);
     }
     return;
   }
