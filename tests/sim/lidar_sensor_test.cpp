@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/simulator.hpp"
@@ -118,6 +121,58 @@ TEST(LidarSensor, ScenarioKeysAreCheckedAndReachTheParts) {
   } catch (const world::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("must exceed perception.obstacles.lidar.min_range"), std::string::npos)
         << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
+
+namespace uvswarm::sim {
+namespace {
+
+// Every fresh scan of agent 0 over `ticks` base ticks, with its time.
+std::vector<lidar::LaserScan> scans_of(const Scenario& s, int ticks) {
+  Simulator sim(s, 1);
+  std::vector<lidar::LaserScan> out;
+  for (int k = 0; k < ticks; ++k) {
+    sim.step();
+    if (sim.sensor_frame(0).scan.fresh) out.push_back(sim.sensor_frame(0).scan);
+  }
+  return out;
+}
+
+TEST(LidarSensorFaults, TheLaserFaultReplacesEveryScanInItsWindowOnly) {
+  const std::string path = write_scenario("lidar_pair_fault", kPair);
+  const auto healthy = scans_of(load_scenario(path, {}), 200);
+  for (const char* mode : {"none", "garbage"}) {
+    SCOPED_TRACE(mode);
+    const Scenario s = load_scenario(path, {"faults.laser.start=0.5", "faults.laser.duration=0.5",
+                                            std::string("faults.laser.mode=") + mode});
+    const auto faulty = scans_of(s, 200);
+    ASSERT_EQ(faulty.size(), healthy.size());
+    int replaced = 0;
+    for (std::size_t k = 0; k < faulty.size(); ++k) {
+      const double t = faulty[k].t_s;
+      if (t >= 0.5 - 1e-9 && t < 1.0 - 1e-9) {
+        ++replaced;
+        for (float r : faulty[k].ranges_m) {
+          if (std::string(mode) == "none") EXPECT_EQ(r, std::numeric_limits<float>::infinity()) << "t " << t;
+          else EXPECT_TRUE(std::isnan(r)) << "t " << t;
+        }
+      } else if (t < 0.5) {
+        EXPECT_EQ(faulty[k].ranges_m, healthy[k].ranges_m) << "before: the run without the fault; t " << t;
+      } else {
+        // After it the laser sees the trunk and the wall again (the UAVs may have moved otherwise).
+        const auto finite = std::count_if(faulty[k].ranges_m.begin(), faulty[k].ranges_m.end(),
+                                          [](float r) { return std::isfinite(r) && r > 0.0f; });
+        EXPECT_GT(finite, 100) << "t " << t;
+      }
+    }
+    EXPECT_EQ(replaced, 10) << "20 Hz for 0.5 s";
+    Simulator sim(s, 1);
+    const RunSummary r = sim.run();
+    EXPECT_EQ(sim.lidar_sensor()->fault_scans(), 2 * 10) << "both UAVs";
+    EXPECT_EQ(r.lidar_injected_garbage, 0) << "the probabilistic garbage key is apart";
   }
 }
 

@@ -1,5 +1,6 @@
 #include "uvswarm/sim/lidar_sensor.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <numeric>
 
@@ -19,6 +20,7 @@ LidarSensorSim::LidarSensorSim(const Scenario& sc, const ObstacleIndex& obstacle
   for (int i = 0; i < n; ++i) rng_.emplace_back(sc.seed, static_cast<std::uint64_t>(i), world::kStreamObstacleNoise);
   scans_.assign(static_cast<std::size_t>(n), 0);
   garbage_.assign(static_cast<std::size_t>(n), 0);
+  fault_.assign(static_cast<std::size_t>(n), 0);
 }
 
 double LidarSensorSim::query_radius_m() const {
@@ -54,9 +56,17 @@ void LidarSensorSim::sense(int i, double t_s, const std::vector<Vec3>& p_W, cons
     std::fill(scan.ranges_m.begin(), scan.ranges_m.end(), std::numeric_limits<float>::quiet_NaN());
     ++garbage_[static_cast<std::size_t>(i)];
   }
+  // The laser fault: the scan is cast and measured as ever (the stream goes on), then replaced.
+  if (sc_.faults.laser && sc_.faults.laser->window.contains(t_s)) {
+    const float r = sc_.faults.laser->mode == LaserFaultMode::kNone ? std::numeric_limits<float>::infinity()
+                                                                    : std::numeric_limits<float>::quiet_NaN();
+    std::fill(scan.ranges_m.begin(), scan.ranges_m.end(), r);
+    ++fault_[static_cast<std::size_t>(i)];
+  }
 }
 
 long LidarSensorSim::scans() const { return std::accumulate(scans_.begin(), scans_.end(), 0L); }
 long LidarSensorSim::garbage_scans() const { return std::accumulate(garbage_.begin(), garbage_.end(), 0L); }
+long LidarSensorSim::fault_scans() const { return std::accumulate(fault_.begin(), fault_.end(), 0L); }
 
 }  // namespace uvswarm::sim

@@ -1,6 +1,7 @@
 // The lidar obstacle level's sensor synthesis: each UAV's 2D laser scan cast from the truth
 // (trunks, walls, the ground, the other UAVs' bodies) with lidar::Scanner, then measured with
-// noise and dropouts from the UAV's own random stream (seed, agent, kStreamObstacleNoise).
+// noise and dropouts from the UAV's own random stream (seed, agent, kStreamObstacleNoise). The
+// scenario's laser fault (sim/faults.hpp) replaces the finished scans of its window.
 #pragma once
 
 #include <vector>
@@ -36,13 +37,15 @@ class LidarSensorSim {
   /// Scans synthesized, and of those replaced by garbage (fault injection), over all agents.
   long scans() const;
   long garbage_scans() const;
+  /// Scans replaced by the laser fault (faults.laser), over all agents.
+  long fault_scans() const;
 
  private:
   const Scenario& sc_;
   const ObstacleIndex& obstacles_;
   lidar::Scanner scanner_;
   std::vector<world::Rng> rng_;     // Per agent.
-  std::vector<long> scans_, garbage_;  // Per agent.
+  std::vector<long> scans_, garbage_, fault_;  // Per agent.
 };
 
 }  // namespace uvswarm::sim
