@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <tuple>
+#include <vector>
 
 #include "uvswarm/agent/neighbor_perception.hpp"
 #include "uvswarm/lidar/scanner.hpp"
@@ -347,6 +349,169 @@ TEST(UvdarEval, ShortRunHasEveryFieldAndDecodesIds) {
   for (const char* k : {"detection", "decoding", "ranging_tracking", "plain_read"})
     EXPECT_GT(j["us_per_frame"][k].get<double>(), 0.0) << k;
   EXPECT_GE(j["target_frames"].get<long>(), 1000);
+}
+
+}  // namespace
+}  // namespace uvswarm::sim
+
+namespace uvswarm::sim {
+namespace {
+
+// ---- Faults (faults.camera_dark, faults.uvdar_latency) ----------------------------------------
+
+int camera_named(const std::string& rig, const std::string& name) {
+  const auto mounts = uvdar::camera_rig(rig);
+  for (std::size_t c = 0; c < mounts.size(); ++c)
+    if (mounts[c].name == name) return static_cast<int>(c);
+  return -1;
+}
+
+bool same_points(const std::vector<uvdar::Point>& a, const std::vector<uvdar::Point>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k].x_px != b[k].x_px || a[k].y_px != b[k].y_px || a[k].peak != b[k].peak || a[k].sum != b[k].sum) return false;
+  return true;
+}
+
+TEST(UvSensorFaults, ADarkCameraDeliversNoPointsInItsWindowAndTheOtherCamerasAsWithout) {
+  Pair healthy(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0)), faulty(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0));
+  const int left = camera_named("three", "left");
+  ASSERT_GE(left, 0);
+  faulty.sc.faults.camera_dark = CameraDarkFault{"left", left, FaultWindow{1.0, 1.0}};
+  const ObstacleIndex idx(healthy.sc.world, 21.0);
+  UvSensorSim a(healthy.sc, idx), b(faulty.sc, idx);
+  agent::SensorFrame fa, fb;
+  int darkened = 0, lit_without = 0, lit_outside = 0;
+  for (int k = 1; k <= 300; ++k) {
+    a.sense(0, healthy.truth(k / 100.0), healthy.grid, fa);
+    b.sense(0, faulty.truth(k / 100.0), faulty.grid, fb);
+    for (int c = 0; c < a.cameras(); ++c) {
+      const agent::UvFrame& h = fa.uv[static_cast<std::size_t>(c)];
+      const agent::UvFrame& f = fb.uv[static_cast<std::size_t>(c)];
+      ASSERT_EQ(f.fresh, h.fresh);
+      if (!h.fresh) continue;
+      EXPECT_EQ(f.t_s, h.t_s);
+      if (c == left && faulty.sc.faults.camera_dark->window.contains(h.t_s)) {
+        EXPECT_TRUE(f.points.empty()) << "t " << h.t_s;
+        EXPECT_TRUE(b.last_blobs(0, c).empty()) << "no light reached it";
+        ++darkened;
+        lit_without += !h.points.empty();
+      } else {
+        // The other cameras, and this one outside the window: the very points of the run without it.
+        EXPECT_TRUE(same_points(f.points, h.points)) << "camera " << c << " t " << h.t_s;
+        lit_outside += c == left && !f.points.empty();
+      }
+    }
+  }
+  EXPECT_EQ(darkened, 60) << "60 fps for 1 s";
+  EXPECT_GT(lit_without, 20) << "the target is in the left camera's view";
+  EXPECT_GT(lit_outside, 40);
+  EXPECT_EQ(b.counts().darkened, darkened);
+  EXPECT_EQ(b.counts().frames, a.counts().frames);
+}
+
+TEST(UvSensorFaults, ADarkCameraAtTheUvdarLevelDeliversAFrameWithNoLight) {
+  Pair healthy(NeighborModel::kUvdar, Vec3(0.0, 5.0, 0.0)), faulty(NeighborModel::kUvdar, Vec3(0.0, 5.0, 0.0));
+  faulty.sc.faults.camera_dark = CameraDarkFault{"all", -1, FaultWindow{0.5, 0.5}};
+  const ObstacleIndex idx(healthy.sc.world, 21.0);
+  UvSensorSim a(healthy.sc, idx), b(faulty.sc, idx);
+  agent::SensorFrame fa, fb;
+  const auto brightest = [](const uvdar::ImageView& im) {
+    int m = 0;
+    for (int r = 0; r < im.height_px; ++r)
+      for (int c = 0; c < im.width_px; ++c) m = std::max<int>(m, im.at(r, c));
+    return m;
+  };
+  int dark = 0, lit_without = 0;
+  for (int k = 1; k <= 100; ++k) {
+    a.sense(0, healthy.truth(k / 100.0), healthy.grid, fa);
+    b.sense(0, faulty.truth(k / 100.0), faulty.grid, fb);
+    const agent::UvFrame& h = fa.uv[0];
+    const agent::UvFrame& f = fb.uv[0];
+    ASSERT_EQ(f.fresh, h.fresh);
+    if (!h.fresh || !faulty.sc.faults.camera_dark->window.contains(h.t_s)) continue;
+    ASSERT_NE(f.image.data, nullptr) << "a frame is delivered, black";
+    EXPECT_EQ(f.t_s, h.t_s);
+    EXPECT_EQ(brightest(f.image), 0) << "no light: the background level (0 DN)";
+    lit_without += brightest(h.image) >= 40;
+    ++dark;
+  }
+  EXPECT_EQ(dark, 30);
+  EXPECT_GT(lit_without, 5) << "without the fault the target's LEDs shine in it";
+}
+
+TEST(UvSensorFaults, LatencyDeliversEveryFrameOfTheWindowLateInOrderWithItsOwnTime) {
+  Pair healthy(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0)), faulty(NeighborModel::kUvdarPoints, Vec3(0.0, 5.0, 0.0));
+  const double delay_s = 0.25;
+  faulty.sc.faults.uvdar_latency = UvdarLatencyFault{FaultWindow{1.0, 0.5}, delay_s};
+  const ObstacleIndex idx(healthy.sc.world, 21.0);
+  UvSensorSim a(healthy.sc, idx), b(faulty.sc, idx);
+  struct Got { double at_s, t_s; std::vector<uvdar::Point> points; };
+  std::vector<std::vector<Got>> ga(3), gb(3);
+  agent::SensorFrame fa, fb;
+  for (int k = 1; k <= 400; ++k) {
+    const double t = k / 100.0;
+    a.sense(0, healthy.truth(t), healthy.grid, fa);
+    b.sense(0, faulty.truth(t), faulty.grid, fb);
+    for (std::size_t c = 0; c < 3; ++c) {
+      if (fa.uv[c].fresh) ga[c].push_back({t, fa.uv[c].t_s, fa.uv[c].points});
+      if (fb.uv[c].fresh) gb[c].push_back({t, fb.uv[c].t_s, fb.uv[c].points});
+    }
+  }
+  const FaultWindow& w = faulty.sc.faults.uvdar_latency->window;
+  int held = 0;
+  for (std::size_t c = 0; c < 3; ++c) {
+    SCOPED_TRACE(c);
+    ASSERT_EQ(gb[c].size(), ga[c].size()) << "every frame arrives (the backlog drained)";
+    for (std::size_t j = 0; j < ga[c].size(); ++j) {
+      const Got &h = ga[c][j], &f = gb[c][j];
+      EXPECT_EQ(f.t_s, h.t_s) << "in order, with its own time";
+      EXPECT_TRUE(same_points(f.points, h.points)) << "drawn when taken: the run's own points";
+      const double lag = f.at_s - f.t_s;
+      if (w.contains(h.t_s)) {
+        EXPECT_GE(lag, delay_s - 1e-9) << "t " << h.t_s;
+        EXPECT_LT(lag, delay_s + 0.01 + 1e-9) << "at the first tick at or after it is due";
+        ++held;
+      } else if (h.t_s < w.start_s) {
+        EXPECT_EQ(f.at_s, h.at_s);
+      } else {
+        EXPECT_GE(f.at_s, h.at_s) << "behind the held frames";
+        // The backlog drains by one frame per tick (100 Hz) against 60 fps: 0.4 s for 0.25 s of frames.
+        if (h.t_s > w.start_s + w.duration_s + delay_s + 0.6) {
+          EXPECT_EQ(f.at_s, h.at_s) << "caught up";
+        }
+      }
+      if (j > 0) {
+        EXPECT_GT(f.at_s, gb[c][j - 1].at_s) << "one frame per camera per tick";
+      }
+    }
+  }
+  EXPECT_EQ(held, 3 * 30) << "60 fps for 0.5 s, three cameras";
+  EXPECT_EQ(b.counts().delayed, held);
+}
+
+TEST(UvSensorFaults, LatencyAtTheUvdarLevelRendersTheHeldFramesWhenDelivered) {
+  Pair pr(NeighborModel::kUvdar, Vec3(0.0, 5.0, 0.0));
+  pr.sc.faults.uvdar_latency = UvdarLatencyFault{FaultWindow{0.0, 1.0}, 0.1};
+  const ObstacleIndex idx(pr.sc.world, 21.0);
+  UvSensorSim uv(pr.sc, idx);
+  agent::SensorFrame frame;
+  int delivered = 0, lit = 0;
+  for (int k = 1; k <= 80; ++k) {
+    const double t = k / 100.0;
+    uv.sense(0, pr.truth(t), pr.grid, frame);
+    const agent::UvFrame& f = frame.uv[0];
+    if (!f.fresh) continue;
+    EXPECT_GE(t - f.t_s, 0.1 - 1e-9);
+    ASSERT_NE(f.image.data, nullptr);
+    int m = 0;
+    for (int r = 0; r < f.image.height_px; ++r)
+      for (int c = 0; c < f.image.width_px; ++c) m = std::max<int>(m, f.image.at(r, c));
+    lit += m >= 40;
+    ++delivered;
+  }
+  EXPECT_GE(delivered, 40);
+  EXPECT_GT(lit, 5) << "the target's LEDs, rendered from the blobs of the frame's own time";
 }
 
 }  // namespace

@@ -104,7 +104,7 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
   agents_.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     world::Rng clock(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarClock);
-    AgentState a{0.0, 0.0, 0, world::Rng(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarImage), {}, {}, {}, {}, {}, {}};
+    AgentState a{0.0, 0.0, 0, world::Rng(sc.seed, static_cast<std::uint64_t>(i), world::kStreamUvdarImage), {}, {}, {}, {}, {}, {}, {}};
     a.led_phase_s = clock.uniform() / cfg_.fps;
     a.trigger_phase_s = clock.uniform() / cfg_.fps;
     a.blobs.resize(mounts_.size());
@@ -115,6 +115,29 @@ UvSensorSim::UvSensorSim(const Scenario& sc, const ObstacleIndex& obstacles)
     for (auto& d : a.disks) d.reserve(16);
     a.near.reserve(64);
     agents_.push_back(std::move(a));
+  }
+  // Faults. A latency queue holds at most delay x fps frames of the window, one behind them, and
+  // those taken meanwhile after it; each slot's buffers reserved once.
+  dark_ = sc.faults.camera_dark;
+  latency_ = sc.faults.uvdar_latency;
+  if (dark_ && sc.neighbors.model == NeighborModel::kUvdar) {
+    world::Rng unused(sc.seed, 0, world::kStreamUvdarPool);  // The frame's pool offset; drawn once.
+    dark_images_.resize(mounts_.size());
+    for (std::size_t c = 0; c < mounts_.size(); ++c) renderer_.render({}, {}, masks_[c].data(), unused, dark_images_[c]);
+  }
+  if (latency_) {
+    const auto capacity = static_cast<std::size_t>(std::ceil(latency_->delay_s * cfg_.fps)) + 4;
+    for (AgentState& a : agents_) {
+      a.delayed.resize(mounts_.size());
+      for (DelayQueue& q : a.delayed) {
+        q.slots.resize(capacity);
+        for (DelayedFrame& f : q.slots) {
+          f.points.reserve(256);
+          f.blobs.reserve(256);
+          f.disks.reserve(16);
+        }
+      }
+    }
   }
   world::Rng refl(sc.seed, static_cast<std::uint64_t>(n), world::kStreamUvdarClock);
   for (int k = 0; k < cfg_.reflections; ++k) {
@@ -219,10 +242,22 @@ uvdar::FrameBuffer& UvSensorSim::scratch_frame(std::size_t camera) {
   return frames[camera];
 }
 
+UvSensorSim::DelayedFrame& UvSensorSim::DelayQueue::push() {
+  UVSWARM_CHECK(size < slots.size(), "uvdar latency: the queue holds every frame in flight");
+  ++size;
+  return back();
+}
+
 void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame) {
   AgentState& a = agents_[static_cast<std::size_t>(observer)];
   if (frame.uv.size() != mounts_.size()) frame.uv.resize(mounts_.size());
   for (auto& f : frame.uv) f.fresh = false;
+  take_frames(observer, truth, grid, frame, a);
+  if (latency_) deliver_delayed(truth.t_s, frame, a);
+}
+
+void UvSensorSim::take_frames(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame,
+                              AgentState& a) {
   const double period = 1.0 / cfg_.fps;
   double t_frame = a.trigger_phase_s + static_cast<double>(a.next_frame) * period;
   if (t_frame > truth.t_s + 1e-12) return;
@@ -243,14 +278,34 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
     const bool dropped = a.rng.uniform() < cfg_.frame_drop;
     blobs_for_camera(observer, c, t_frame, truth, a);
     agent::UvFrame& out = frame.uv[cs];
-    out.t_s = t_frame;
-    out.points.clear();
-    if (images) {
+    // Faults: a dark camera; a frame held back (taken in the latency window, or behind one that is).
+    const bool dark = dark_ && dark_->covers(c) && dark_->window.contains(t_frame);
+    const bool in_latency = latency_ && latency_->window.contains(t_frame);
+    DelayedFrame* held = nullptr;
+    if (latency_ && (in_latency || !a.delayed[cs].empty())) {
+      DelayQueue& q = a.delayed[cs];
+      const double due = t_frame + (in_latency ? latency_->delay_s : 0.0);
+      const double after = q.empty() ? due : std::max(due, q.back().deliver_t_s);
+      held = &q.push();
+      held->t_s = t_frame;
+      held->deliver_t_s = after;
+      held->lost = dropped;
+      held->dark = dark;
+      held->points.clear();
+    } else {
+      out.t_s = t_frame;
+      out.points.clear();
+    }
+    if (images && held) {
+      held->blobs = a.blobs[cs];  // Rendered when delivered.
+      held->disks = a.disks[cs];
+    } else if (images) {
       uvdar::FrameBuffer& buffer = keep_images_ ? a.images[cs] : scratch_frame(cs);
       renderer_.render(a.blobs[cs], a.disks[cs], masks_[cs].data(), a.rng, buffer);
-      out.image = renderer_.view(buffer);
+      out.image = dark ? dark_view(cs) : renderer_.view(buffer);
     } else {
-      out.image = {};
+      std::vector<uvdar::Point>& points = held ? held->points : out.points;
+      if (!held) out.image = {};
       const auto& mask = masks_[cs];
       auto masked = [&](double x, double y) {
         const int col = static_cast<int>(std::lround(x)), row = static_cast<int>(std::lround(y));
@@ -268,14 +323,15 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
         if (peak < detector_.threshold) continue;
         const double x = b.x_px + cfg_.pixel_sigma_px * nx, y = b.y_px + cfg_.pixel_sigma_px * ny;
         if (masked(x, y) || near_sun(x, y)) continue;
-        out.points.push_back({x, y, static_cast<int>(peak), uvdar::blob_window_sum_dn(rp, b.energy_dn)});
+        points.push_back({x, y, static_cast<int>(peak), uvdar::blob_window_sum_dn(rp, b.energy_dn)});
       }
       for (const auto& d : a.disks[cs])
         if (d.radius_px <= 3.0 && !masked(d.x_px, d.y_px) && !near_sun(d.x_px, d.y_px))
-          out.points.push_back({d.x_px, d.y_px, static_cast<int>(std::min(255.0, d.level_dn + rp.background_dn)),
-                                std::min(255.0, d.level_dn) * 4.0});
+          points.push_back({d.x_px, d.y_px, static_cast<int>(std::min(255.0, d.level_dn + rp.background_dn)),
+                            std::min(255.0, d.level_dn) * 4.0});
+      if (dark) points.clear();
     }
-    out.fresh = !dropped;
+    if (!held) out.fresh = !dropped;
     ++a.counts.frames;
     a.counts.lost += dropped;
     for (const auto& d : a.disks[cs])
@@ -283,6 +339,38 @@ void UvSensorSim::sense(int observer, const UvTruth& truth, const UniformGrid& g
         ++a.counts.with_sun;
         break;
       }
+    a.counts.delayed += in_latency;
+    if (dark) {
+      // No light reached this camera: its truth has no blobs either (uv.csv, figures).
+      ++a.counts.darkened;
+      a.blobs[cs].clear();
+      a.disks[cs].clear();
+      a.sources[cs].clear();
+    }
+  }
+}
+
+void UvSensorSim::deliver_delayed(double t_s, agent::SensorFrame& frame, AgentState& a) {
+  const bool images = sc_.neighbors.model == NeighborModel::kUvdar;
+  for (std::size_t cs = 0; cs < mounts_.size(); ++cs) {
+    // One frame per camera and tick, oldest first: a backlog drains at the tick rate (faster than
+    // the cameras'). A slot filled this tick had an empty queue: nothing is due then.
+    DelayQueue& q = a.delayed[cs];
+    if (q.empty() || q.front().deliver_t_s > t_s + 1e-12) continue;
+    DelayedFrame& e = q.front();
+    agent::UvFrame& out = frame.uv[cs];
+    out.t_s = e.t_s;
+    if (images) {
+      uvdar::FrameBuffer& buffer = keep_images_ ? a.images[cs] : scratch_frame(cs);
+      renderer_.render(e.blobs, e.disks, masks_[cs].data(), a.rng, buffer);
+      out.image = e.dark ? dark_view(cs) : renderer_.view(buffer);
+      out.points.clear();
+    } else {
+      out.image = {};
+      std::swap(out.points, e.points);  // Both keep their capacity.
+    }
+    out.fresh = !e.lost;
+    q.pop();
   }
 }
 

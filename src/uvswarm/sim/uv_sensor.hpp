@@ -17,9 +17,18 @@
 // reaches the detector threshold, minus those within the detector's sun radius of a sun disk, plus
 // the small reflections as points; no image.
 // A camera frame is lost with probability frame_drop (the agent gets nothing for it).
+// Faults (sim/faults.hpp): a dark camera's frame in its window is delivered without light (uvdar:
+// the renderer's frame of no light, drawn once per camera; uvdar-points: no points), and its blobs
+// are cleared; with uvdar_latency a frame taken in the window waits in a per-camera queue and is
+// delivered delay_s later with its own time (uvdar: rendered at delivery from the blobs it was taken
+// with), in order: a frame taken after the window waits behind them, one frame per camera per tick.
+// A dark camera draws the same random numbers as without the fault, so the other cameras' frames are
+// those of the run without it; so do held uvdar-points frames (their points are drawn when taken),
+// while a held uvdar frame draws its render noise when it is delivered.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -82,14 +91,17 @@ class UvSensorSim {
   const std::vector<uvdar::Disk>& last_disks(int observer, int camera) const {
     return agents_[static_cast<std::size_t>(observer)].disks[static_cast<std::size_t>(camera)];
   }
-  /// Camera frames taken, lost (frame_drop) and with the sun in view, summed over agents and cameras.
-  struct Counts { long frames = 0, lost = 0, with_sun = 0; };
+  /// Camera frames taken, lost (frame_drop), with the sun in view, taken dark (faults.camera_dark)
+  /// and taken in the latency window (faults.uvdar_latency), summed over agents and cameras.
+  struct Counts { long frames = 0, lost = 0, with_sun = 0, darkened = 0, delayed = 0; };
   Counts counts() const {
     Counts c;
     for (const auto& a : agents_) {
       c.frames += a.counts.frames;
       c.lost += a.counts.lost;
       c.with_sun += a.counts.with_sun;
+      c.darkened += a.counts.darkened;
+      c.delayed += a.counts.delayed;
     }
     return c;
   }
@@ -97,6 +109,30 @@ class UvSensorSim {
   const std::vector<std::uint8_t>& mask(int camera) const { return masks_[static_cast<std::size_t>(camera)]; }
 
  private:
+  // A camera frame held back by faults.uvdar_latency.
+  struct DelayedFrame {
+    double t_s = 0.0;          // Mid-exposure time, s.
+    double deliver_t_s = 0.0;  // Due at the first tick at or after this, s.
+    bool lost = false;         // frame_drop: it never arrives (its slot stays not fresh).
+    bool dark = false;         // faults.camera_dark.
+    std::vector<uvdar::Point> points;  // uvdar-points.
+    std::vector<uvdar::Blob> blobs;    // uvdar: rendered at delivery.
+    std::vector<uvdar::Disk> disks;
+  };
+  // Frames in flight of one camera, oldest first: a ring of fixed capacity (no allocation once warm).
+  struct DelayQueue {
+    std::vector<DelayedFrame> slots;
+    std::size_t head = 0, size = 0;
+    bool empty() const { return size == 0; }
+    DelayedFrame& front() { return slots[head]; }
+    DelayedFrame& back() { return slots[(head + size - 1) % slots.size()]; }
+    DelayedFrame& push();
+    void pop() {
+      head = (head + 1) % slots.size();
+      --size;
+    }
+  };
+
   struct AgentState {
     double led_phase_s = 0.0;     // LED clock offset.
     double trigger_phase_s = 0.0; // Camera trigger offset.
@@ -108,10 +144,14 @@ class UvSensorSim {
     std::vector<uvdar::FrameBuffer> images;             // Per camera (uvdar level, keep_images).
     std::vector<int> near;                              // Scratch: UAVs near the observer.
     Counts counts;
+    std::vector<DelayQueue> delayed;                    // Per camera (faults.uvdar_latency only).
   };
 
   static uvdar::FrameBuffer& scratch_frame(std::size_t camera);
   void blobs_for_camera(int observer, int camera, double t_frame, const UvTruth& truth, AgentState& a);
+  void take_frames(int observer, const UvTruth& truth, const UniformGrid& grid, agent::SensorFrame& frame, AgentState& a);
+  void deliver_delayed(double t_s, agent::SensorFrame& frame, AgentState& a);
+  uvdar::ImageView dark_view(std::size_t camera) const { return renderer_.view(dark_images_[camera]); }
   bool occluded(const Vec3& from_W, const Vec3& to_W, int observer, int target, const UvTruth& truth,
                 double t_frame, const AgentState& a) const;
 
@@ -130,6 +170,9 @@ class UvSensorSim {
   std::vector<Vec3> reflections_W_;               // Unit directions of the sun's reflections.
   std::vector<AgentState> agents_;
   bool keep_images_ = true;
+  std::optional<CameraDarkFault> dark_;           // faults.camera_dark.
+  std::optional<UvdarLatencyFault> latency_;      // faults.uvdar_latency.
+  std::vector<std::vector<std::uint8_t>> dark_images_;  // uvdar level with dark_: per camera, no light.
 };
 
 }  // namespace uvswarm::sim
