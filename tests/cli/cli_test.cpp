@@ -209,6 +209,28 @@ TEST(Cli, SeedAndFidelityOverridesReachTheSummary) {
   EXPECT_EQ(j["perception"]["neighbors"], "noisy");
 }
 
+TEST(Cli, FaultsSetOnTheCommandLineAreCountedInTheSummary) {
+  // open_4 at the complete system; the laser gives no returns from 1 s on; the run goes on (exit 0).
+  ScratchDir dir;
+  const fs::path target = dir.path() / "results";
+  const Result r = run_cli("run " + quote(kOpen4) + " --set duration=2 --set faults.laser.start=1 --quiet --out " +
+                               quote(target.string()),
+                           dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(read_file(target / "summary.json"));
+  ASSERT_TRUE(j.contains("faults")) << j.dump();
+  EXPECT_EQ(j["faults"].size(), 1u) << "only the configured fault";
+  EXPECT_EQ(j["faults"]["laser"]["mode"], "none");
+  EXPECT_EQ(j["faults"]["laser"]["scans_replaced"], 4 * 20) << "4 UAVs, 20 Hz, 1 s";
+  const Result bad = run_cli("run " + quote(kOpen4) + " --set faults.motor.thrust_fraction=-0.1 --quiet --out " +
+                                 quote((dir.path() / "bad").string()),
+                             dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err,
+            "--set faults.motor.thrust_fraction=-0.1: 'faults.motor.thrust_fraction' must be in [0, 1], got -0.1\n");
+  EXPECT_FALSE(fs::exists(dir.path() / "bad"));
+}
+
 TEST(Cli, ARunReplacesAnOlderOutputWhole) {
   ScratchDir dir;
   const fs::path target = dir.path() / "out" / "results";

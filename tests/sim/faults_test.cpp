@@ -1,5 +1,6 @@
 // The scenario's `faults:` map (sim/faults.hpp, read by scenario_yaml.cpp): every key is read, set
-// with --set and checked, with one located message per bad value.
+// with --set and checked, with one located message per bad value; a run's summary lists each
+// configured fault with what it injected, and has no `faults` without one.
 #include "uvswarm/sim/faults.hpp"
 
 #include <gtest/gtest.h>
@@ -9,7 +10,9 @@
 #include <vector>
 
 #include "../world/test_files.hpp"
+#include "uvswarm/sim/recorder.hpp"
 #include "uvswarm/sim/scenario.hpp"
+#include "uvswarm/sim/simulator.hpp"
 
 namespace uvswarm::sim {
 namespace {
@@ -165,6 +168,68 @@ TEST(FaultsErrors, AFaultNeedsTheLevelItIsInjectedAt) {
   EXPECT_EQ(error_of([&] { load_scenario(kOpen4, {"perception.neighbors.uvdar.cameras=paper", "faults.camera_dark.camera=back"}); }),
             "--set faults.camera_dark.camera=back: 'faults.camera_dark.camera' must be one of all, left, right (the 'paper' "
             "rig), got 'back'");
+}
+
+// ---- The summary ------------------------------------------------------------------------------
+
+TEST(FaultsSummary, EachConfiguredFaultWithWhatItInjectedAndNothingWithout) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kComplete);
+  {
+    const Scenario s = load_scenario(path, {});
+    Simulator sim(s, 1);
+    const RunSummary r = sim.run();
+    EXPECT_FALSE(summary_json(s, r, RunInfo{}).contains("faults")) << "the outputs of a run without faults stay as they were";
+  }
+  const Scenario s = load_scenario(path, {"faults.gnss_outage.start=0.5", "faults.gnss_outage.duration=0.5",
+                                          "faults.gnss_jump.t=1", "faults.gnss_jump.metres=2",
+                                          "faults.imu_bias.t=1.5", "faults.imu_bias.accel=0.1",
+                                          "faults.camera_dark.camera=left", "faults.camera_dark.duration=1",
+                                          "faults.laser.start=1", "faults.uvdar_latency.start=0.5",
+                                          "faults.uvdar_latency.duration=0.5", "faults.uvdar_latency.seconds=0.2",
+                                          "faults.motor.agent=1", "faults.motor.t=1.8", "faults.motor.thrust_fraction=0.5"});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();  // 2 s, 200 ticks, 2 UAVs.
+  const auto j = summary_json(s, r, RunInfo{})["faults"];
+  EXPECT_EQ(j["gnss_outage"]["start_s"], 0.5);
+  EXPECT_EQ(j["gnss_outage"]["duration_s"], 0.5);
+  EXPECT_EQ(j["gnss_outage"]["fixes_withheld"], 2 * 5) << "10 Hz";
+  EXPECT_EQ(j["gnss_jump"]["offset_W_m"], nlohmann::ordered_json::array({2.0, 0.0, 0.0}));
+  EXPECT_EQ(j["gnss_jump"]["fixes_offset"], 2 * 10);
+  EXPECT_EQ(j["imu_bias"]["accel_x_B_mps2"], 0.1);
+  EXPECT_EQ(j["imu_bias"]["samples_biased"], 2 * 50) << "every tick";
+  EXPECT_EQ(j["camera_dark"]["camera"], "left");
+  EXPECT_EQ(j["camera_dark"]["frames_darkened"], 2 * 60) << "60 fps, one camera";
+  EXPECT_EQ(j["laser"]["mode"], "none");
+  EXPECT_TRUE(j["laser"]["duration_s"].is_null()) << "to the end of the run";
+  EXPECT_EQ(j["laser"]["scans_replaced"], 2 * 20) << "20 Hz";
+  EXPECT_EQ(j["uvdar_latency"]["seconds"], 0.2);
+  EXPECT_EQ(j["uvdar_latency"]["frames_delayed"], 2 * 30 * 3) << "three cameras";
+  EXPECT_EQ(j["motor"]["agent"], 1);
+  EXPECT_EQ(j["motor"]["motor"], 0);
+  EXPECT_EQ(j["motor"]["ticks_degraded"], 20);
+  EXPECT_EQ(r.numerical_warnings, 0);
+}
+
+TEST(FaultsDeterminism, BitIdenticalForOneAndTwoThreadsWithEveryFault) {
+  // Two UAVs with UVDAR: the pool steps them in parallel; each fault's state is its agent's own.
+  ScratchDir dir;
+  const Scenario s = load_scenario(dir.write("s.yaml", kComplete),
+                                   {"faults.gnss_outage.start=0.3", "faults.gnss_outage.duration=0.4",
+                                    "faults.gnss_jump.t=0.8", "faults.gnss_jump.metres=1", "faults.imu_bias.accel=0.1",
+                                    "faults.camera_dark.camera=right", "faults.camera_dark.start=0.5",
+                                    "faults.laser.start=0.6", "faults.laser.duration=0.3",
+                                    "faults.uvdar_latency.start=0.4", "faults.uvdar_latency.seconds=0.15",
+                                    "faults.motor.t=1", "faults.motor.thrust_fraction=0.7"});
+  Simulator one(s, 1), two(s, 2);
+  for (int k = 0; k < 200; ++k) {
+    one.step();
+    two.step();
+  }
+  for (int i = 0; i < s.swarm.count; ++i) {
+    EXPECT_EQ(one.state().p_W[static_cast<std::size_t>(i)], two.state().p_W[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(one.state().v_W[static_cast<std::size_t>(i)], two.state().v_W[static_cast<std::size_t>(i)]);
+  }
 }
 
 }  // namespace

@@ -172,7 +172,11 @@ TEST(LidarSensorFaults, TheLaserFaultReplacesEveryScanInItsWindowOnly) {
     Simulator sim(s, 1);
     const RunSummary r = sim.run();
     EXPECT_EQ(sim.lidar_sensor()->fault_scans(), 2 * 10) << "both UAVs";
+    EXPECT_EQ(r.faults.laser_scans_replaced, 2 * 10);
     EXPECT_EQ(r.lidar_injected_garbage, 0) << "the probabilistic garbage key is apart";
+    const auto j = summary_json(s, r, RunInfo{});
+    EXPECT_EQ(j["faults"]["laser"]["mode"], mode);
+    EXPECT_EQ(j["faults"]["laser"]["scans_replaced"], 20);
   }
 }
 

@@ -21,6 +21,45 @@ std::FILE* open_or_throw(const std::string& path) {
 // Non-finite numbers are written as JSON null.
 nlohmann::ordered_json number_or_null(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
+// Each configured fault: its settings and what it injected (a window open to the end: duration null).
+nlohmann::ordered_json faults_json(const FaultSpec& f, const FaultCounts& c) {
+  using json = nlohmann::ordered_json;
+  json j = json::object();
+  const auto window = [](const FaultWindow& w) {
+    return json{{"start_s", w.start_s}, {"duration_s", number_or_null(w.duration_s)}};
+  };
+  if (f.gnss_outage) {
+    j["gnss_outage"] = window(f.gnss_outage->window);
+    j["gnss_outage"]["fixes_withheld"] = c.gnss_fixes_withheld;
+  }
+  if (f.gnss_jump) {
+    const Vec3& o = f.gnss_jump->offset_W;
+    j["gnss_jump"] = {{"t_s", f.gnss_jump->t_s}, {"offset_W_m", {o.x(), o.y(), o.z()}}, {"fixes_offset", c.gnss_fixes_offset}};
+  }
+  if (f.imu_bias)
+    j["imu_bias"] = {{"t_s", f.imu_bias->t_s}, {"accel_x_B_mps2", f.imu_bias->accel_mps2},
+                     {"gyro_z_B_radps", f.imu_bias->gyro_radps}, {"samples_biased", c.imu_samples_biased}};
+  if (f.camera_dark) {
+    j["camera_dark"] = {{"camera", f.camera_dark->camera}};
+    j["camera_dark"].update(window(f.camera_dark->window));
+    j["camera_dark"]["frames_darkened"] = c.uv_frames_darkened;
+  }
+  if (f.laser) {
+    j["laser"] = {{"mode", to_string(f.laser->mode)}};
+    j["laser"].update(window(f.laser->window));
+    j["laser"]["scans_replaced"] = c.laser_scans_replaced;
+  }
+  if (f.uvdar_latency) {
+    j["uvdar_latency"] = window(f.uvdar_latency->window);
+    j["uvdar_latency"]["seconds"] = f.uvdar_latency->delay_s;
+    j["uvdar_latency"]["frames_delayed"] = c.uv_frames_delayed;
+  }
+  if (f.motor)
+    j["motor"] = {{"agent", f.motor->agent}, {"motor", MotorFault::kMotor}, {"t_s", f.motor->t_s},
+                  {"thrust_fraction", f.motor->thrust_fraction}, {"ticks_degraded", c.motor_ticks_degraded}};
+  return j;
+}
+
 }  // namespace
 
 CsvRecorder::CsvRecorder(const std::string& dir, const Scenario& sc) : dir_(dir) {
@@ -199,6 +238,7 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                   {"invalid_returns", r.lidar.invalid_returns}, {"neighbor_groups", r.lidar.neighbor_groups},
                   {"circles_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.circles) / r.lidar.scans : 0.0},
                   {"lines_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.lines) / r.lidar.scans : 0.0}};
+  if (s.faults.any()) j["faults"] = faults_json(s.faults, r.faults);
   return j;
 }
 

@@ -451,6 +451,13 @@ RunSummary Simulator::run(RunObserver* obs) {
     summary_.uv_frames_lost = c.lost;
     summary_.uv_frames_with_sun = c.with_sun;
   }
+  // What the faults injected, from the sensors and bodies they were injected into.
+  summary_.faults = flight_ ? flight_->fault_counts() : FaultCounts{};
+  if (uv_) {
+    summary_.faults.uv_frames_darkened = uv_->counts().darkened;
+    summary_.faults.uv_frames_delayed = uv_->counts().delayed;
+  }
+  if (lidar_) summary_.faults.laser_scans_replaced = lidar_->fault_scans();
   // Ground contacts: every touch from flight but the last of a UAV that rests on the ground landing
   // (or landed), its touch-down (taken off below, with the flight stack's status).
   summary_.collisions_uav_ground = std::accumulate(ground_touches_.begin(), ground_touches_.end(), 0);

@@ -87,6 +87,7 @@ struct RunSummary {
   long lidar_injected_garbage = 0;   ///< Of which replaced by garbage (perception.obstacles.lidar.garbage).
   agent::LidarCounts lidar;          ///< What the agents' extraction saw, summed (garbage_scans: the warnings).
   FlightSummary flight;              ///< Full flight level only.
+  FaultCounts faults;                ///< What the scenario's faults injected (summary.json "faults").
 };
 
 class Simulator;
