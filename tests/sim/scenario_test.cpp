@@ -107,6 +107,19 @@ TEST(Scenario, TheRangingAllowsForTheTargetsTiltWithBodyFixedLedsInFullFlight) {
   EXPECT_THROW(load_scenario(kForest9, {"perception.neighbors.uvdar.target_tilt_sigma=-0.1"}), world::InputError);
 }
 
+// flight.max_horizontal_accel bounds the MPC's horizontal acceleration (and with it the approach
+// cap's braking, a share of it); 0, the default, keeps the constraint set's.
+TEST(Scenario, TheHorizontalAccelerationBoundTightensTheConstraintSetOnly) {
+  const auto a_max = [](const Scenario& s) { return s.swarm.agent.flight->constraints.horizontal.a_max; };
+  EXPECT_EQ(a_max(load_scenario(kForest9, {})), 2.0);  // medium
+  const Scenario bound = load_scenario(kForest9, {"flight.max_horizontal_accel=1.2"});
+  EXPECT_EQ(a_max(bound), 1.2);
+  EXPECT_DOUBLE_EQ(bound.swarm.agent.shaping.approach_decel_mps2, 0.5 * 1.2);
+  EXPECT_EQ(bound.swarm.agent.flight->constraints.vertical.a_max, 1.0);  // Untouched.
+  EXPECT_EQ(a_max(load_scenario(kForest9, {"flight.max_horizontal_accel=5"})), 2.0);  // Never raised.
+  EXPECT_THROW(load_scenario(kForest9, {"flight.max_horizontal_accel=-1"}), world::InputError);
+}
+
 TEST(Scenario, ForestScenariosGenerateTheirForestClearOfStartAndGoal) {
   const Scenario s = load_scenario(kForest9, {"world.forest.keep_out=2.5"});
   ASSERT_GT(s.forest_requested, 0);

@@ -105,6 +105,10 @@ struct FlightParams {
   std::string airframe_name = "f550";  ///< "f550", "x500" or an airframe file.
   flight::AirframeParams airframe = flight::f550();  ///< Loaded from airframe_name.
   std::string constraints = "medium";  ///< The MPC's constraint set: "slow", "medium", "fast".
+  /// The MPC's horizontal acceleration bound per axis, at most the set's, m/s^2 (0: the set's). 1.2, a
+  /// tilt of 7 deg, keeps a level neighbor ahead in a body-fixed camera's view (clear to 8 deg above
+  /// its horizon); measured, not yet the default: docs/flight.md, "Holding the tilt".
+  double max_horizontal_accel_mps2 = 0.0;
   bool range_finder = true;            ///< The UAVs carry a height range finder (else z from GNSS).
   bool land = true;                    ///< Land after the final goal was reached and dwelt at.
   double landing_pad_spacing_m = 4.0;  ///< Each UAV lands on its own pad around the final goal, pads this far apart (0: where the dwell ends), m (agent/mission.hpp).

@@ -317,6 +317,7 @@ void read_flight(std::optional<MapReader> r, Scenario& s) {
     r->fail("model", "flight.model 'full' runs at 100 Hz: it needs dt = 0.01 (got " + std::to_string(s.dt_s) + ")");
   s.flight.airframe_name = r->text("airframe", s.flight.airframe_name);
   s.flight.constraints = r->choice("constraints", s.flight.constraints, {"slow", "medium", "fast"});
+  s.flight.max_horizontal_accel_mps2 = r->number("max_horizontal_accel", s.flight.max_horizontal_accel_mps2, 0.0, 100.0);
   s.flight.range_finder = r->boolean("range_finder", s.flight.range_finder);
   s.flight.land = r->boolean("land", s.flight.land);
   s.flight.landing_pad_spacing_m = r->number("landing_pad_spacing", s.flight.landing_pad_spacing_m, 0.0, 100.0);
@@ -520,6 +521,8 @@ void resolve_agent_config(Scenario& s, MapReader& r) {
     fc->constraints = s.flight.constraints == "slow"   ? flight::ConstraintSet::slow()
                       : s.flight.constraints == "fast" ? flight::ConstraintSet::fast()
                                                        : flight::ConstraintSet::medium();
+    if (s.flight.max_horizontal_accel_mps2 > 0.0)
+      fc->constraints.horizontal.a_max = std::min(fc->constraints.horizontal.a_max, s.flight.max_horizontal_accel_mps2);
     fc->estimator.altitude_from_range = s.flight.range_finder;
     fc->dt_s = s.dt_s;
     fc->model_period_s = 1.0 / ag.model.rate_hz;
