@@ -52,7 +52,7 @@ struct UvdarSettings {
   double sun_radius_px = 12.0;           ///< Radius of its saturated disk, px.
   int reflections = 0;                   ///< Steady small reflections of the sun (below the horizon).
   /// Full flight: cameras and LEDs fixed to the tilting body (true), or level at the heading (false,
-  /// as on a stabilized mount; the default until the ranging copes: docs/uvdar.md, "In the swarm's loop").
+  /// as on a stabilized mount; the default while body-fixed flies worse: docs/flight.md, "Body-fixed mounts").
   bool body_fixed = false;
   /// The onboard ranging's options (keys yaw_grid, border_margin, outlier, unexplained_missing,
   /// misfit_to_bearing; all off or at the 2026-12-15 values by default: docs/uvdar.md "Ranging options").
