@@ -203,8 +203,8 @@ void read_swarm(MapReader& r, Scenario& s) {
 // says otherwise: two UAVs at its two edges 1 m apart are 5.7 deg apart in elevation, inside the 8 deg
 // above the horizon that the cameras see past the own propellers from every direction (docs/flight.md).
 constexpr double kUvdarAltitudeBand_m = 0.05;
-// A UAV in flight rolls and pitches with about this std per axis (forest_9, full flight: tilt median
-// 7.2 deg, 90th percentile 11.9 deg, a Rayleigh law of sigma 6 deg: docs/uvdar.md), rad.
+// The std of a flying UAV's roll and pitch, each axis, that a neighbor's ranging allows for: the tilt
+// its accelerations and hover jitter give it at full flight (measured: docs/uvdar.md, "A tilted target"), rad.
 constexpr double kFlightTiltSigma_rad = 0.1;
 
 void read_uvdar(MapReader& u, Scenario& s) {
