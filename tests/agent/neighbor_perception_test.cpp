@@ -126,6 +126,47 @@ TEST(NeighborPerception, FullFlightWhileLandingNeighborsCountAtOurHeightAndLande
   EXPECT_TRUE(a.list(2.0, false, true).neighbors.empty());
 }
 
+TEST(NeighborPerception, FullFlightALandingNeighborLostBelowStaysRememberedUntilSeenFlying) {
+  // We fly at 6 m; neighbor 3, 3 m away, descends from 5 m at 0.5 m/s to 3 m, hovers there a second (a
+  // landing UAV's track can look level), then leaves our view below (it lands there, unseen).
+  Agent a;
+  const OwnState own{{0, 0, 6}, {0, 0, 0}, 0.0};
+  double t = 0.0;
+  for (; t < 4.0 + 1e-9; t += 0.1) {
+    a.tick(t, own, {NeighborDetection{3, {3, 0, 5.0 - 0.5 * t - 6.0}, t}}, true);
+    a.list(t, true);
+  }
+  for (; t < 5.0 + 1e-9; t += 0.1) {
+    a.tick(t, own, {NeighborDetection{3, {3, 0, -3.0}, t}}, true);
+    a.list(t, true);
+  }
+  a.tick(t + 2.0, own, {}, true);  // Its track is gone (tracker timeout 1 s).
+  const NeighborList& landing = a.list(t + 2.0, true, true);
+  ASSERT_EQ(landing.ids, std::vector<int>{3}) << "seen level at 3 m is not seen flying: still remembered";
+  expect_near(landing.neighbors[0].x_m, {3, 0, 0}, 0.1);
+  // Seen again at our altitude: it flies, and is forgotten.
+  t += 2.0;
+  for (int k = 0; k < 5; ++k, t += 0.1) {
+    a.tick(t, own, {NeighborDetection{3, {3, 0, 0}, t}}, true);
+    a.list(t, true);
+  }
+  a.tick(t + 2.0, own, {}, true);
+  EXPECT_TRUE(a.list(t + 2.0, true, true).neighbors.empty());
+}
+
+TEST(NeighborPerception, FullFlightADipAtOurAltitudeIsNotALanding) {
+  // Neighbor 3 at our altitude sinks 0.4 m at 0.4 m/s (a flock's vertical jostle), then is lost.
+  Agent a;
+  const OwnState own{{0, 0, 6}, {0, 0, 0}, 0.0};
+  double t = 0.0;
+  for (; t < 1.0 + 1e-9; t += 0.1) {
+    a.tick(t, own, {NeighborDetection{3, {3, 0, -0.4 * t}, t}}, true);
+    a.list(t, true);
+  }
+  a.tick(t + 2.0, own, {}, true);
+  EXPECT_TRUE(a.list(t + 2.0, true, true).neighbors.empty());
+}
+
 TEST(NeighborPerception, TheGroundBoundsARangedFixBelowIt) {
   const Vec3 own(0, 0, 2.7);
   // A UAV on the ground 2.5 m away seen twice too far: 2.7 m beneath the ground.

@@ -13,7 +13,11 @@ namespace {
 // A neighbor estimated below this height (the odometry's z: the ground is z = 0 of W) is on the ground,
 constexpr double kGroundedBelow_m = 2.0;
 constexpr double kAirborneAbove_m = 2.5;  // and above this, in flight;
-constexpr double kDescending_mps = 0.25;  // one sinking faster than this is landing.
+constexpr double kDescending_mps = 0.25;  // one sinking faster than this, and lower than us
+constexpr double kBelowUs_m = 1.0;        // by this much, is landing (the swarm flies at one altitude).
+// A landing UAV only goes down: its memory is wrong (it is flying) once it is seen higher than it was
+// remembered by more than the tracks' vertical error, m.
+constexpr double kClimbedBy_m = 1.0;
 // A remembered landed neighbor and a track of its ID closer than this are the same UAV (two airframes
 // cannot be closer), m.
 constexpr double kSameNeighbor_m = 1.0;
@@ -71,7 +75,7 @@ void NeighborPerception::update(const NeighborInput& in) {
         const Vec3 z_W = bound_by_ground(o.p_W, o.p_W + R * fx.fix.p_B);
         filter_.update(fx.id, z_W, R * fx.fix.cov_B * R.transpose(), fx.t_s, fx.fix.markers >= 3, bearing_W);
         if (fx.fix.markers == 1) remember_ground_bearing(fx.id, o.p_W, bearing_W);
-        else if (z_W.z() > kAirborneAbove_m) forget_grounded(fx.id);
+        else forget_if_flying(fx.id, z_W.z());
       }
       const double period = 1.0 / params_.uvdar_rate_hz;
       next_uvdar_t_s_ = next_uvdar_t_s_ < 0.0 ? frame.t_s + period : next_uvdar_t_s_ + period;
@@ -128,9 +132,9 @@ void NeighborPerception::remember(int id, const Vec3& p_W) {
   else it->p_W = p_W;
 }
 
-void NeighborPerception::forget_grounded(int id) {
+void NeighborPerception::forget_if_flying(int id, double z_W) {
   auto it = grounded(id);
-  if (it != grounded_.end()) grounded_.erase(it);
+  if (it != grounded_.end() && z_W > std::max(kAirborneAbove_m, it->p_W.z() + kClimbedBy_m)) grounded_.erase(it);
 }
 
 void NeighborPerception::remember_ground_bearing(int id, const Vec3& origin_W, const Vec3& bearing_W) {
@@ -148,13 +152,15 @@ void NeighborPerception::remember_ground_bearing(int id, const Vec3& origin_W, c
 }
 
 void NeighborPerception::remember_grounded(const OwnState& own, bool landing) {
-  // Neighbors last seen low (landing, landed, or not yet taken off) or descending (landing: it leaves
-  // our cameras' view downward long before it is low when it lands below us) are remembered where they
-  // were seen. One seen high again is forgotten: with UVDAR, by a fix with a range (update(); a track
-  // may be held high on bearings alone), else by its track.
+  // Neighbors last seen low (landing, landed, or not yet taken off) or descending below us (landing: it
+  // leaves our cameras' view downward long before it is low when it lands below us) are remembered
+  // where they were seen. One seen flying (high, and higher than remembered: a landing UAV does not
+  // climb) is forgotten: with UVDAR, by a fix with a range (update(); a track may be held high on
+  // bearings alone), else by its track.
   auto consider = [&](int id, const Vec3& p_W, const Vec3& v_W) {
-    if (p_W.z() < kGroundedBelow_m || v_W.z() < -kDescending_mps) remember(id, p_W);
-    else if (!pipeline_ && p_W.z() > kAirborneAbove_m) forget_grounded(id);
+    const bool descending = v_W.z() < -kDescending_mps && p_W.z() < own.p_W.z() - kBelowUs_m;
+    if (p_W.z() < kGroundedBelow_m || descending) remember(id, p_W);
+    else if (!pipeline_) forget_if_flying(id, p_W.z());
   };
   for_each_track(0.0, [&](int id, const Vec3& p_W, const Vec3& v_W, double, double) { consider(id, p_W, v_W); });
   if (!landing) return;

@@ -16,12 +16,13 @@
 // position the cameras lose once they are below them:
 //  - while flying, a neighbor on the ground after the take-off window (it has landed) only separates
 //    (Neighbor::flock false): its cohesion would hold us over it, far from our goal;
-//  - neighbors last seen low or descending are remembered where they were seen (a landed UAV stays
-//    put), and while landing they count, at our own height, so the swarm spreads apart before it
+//  - neighbors last seen low or descending below us are remembered where they were seen (a landed UAV
+//    stays put), and while landing they count, at our own height, so the swarm spreads apart before it
 //    touches down. With UVDAR, one seen as a single marker on a ray below the horizon is remembered
 //    where the ray meets the ground: a UAV on the ground seen from the cruise altitude shows one
 //    marker (its LEDs face sideways), which the bearing's range prior would place metres up; one
-//    seen high by a fix with a range is forgotten.
+//    seen flying by a fix with a range (high, and higher than remembered: landing never climbs) is
+//    forgotten.
 // While landing every neighbor is taken at our own height, for the same reason.
 #pragma once
 
@@ -108,7 +109,7 @@ class NeighborPerception {
   void remember_grounded(const OwnState& own, bool landing);
   void remember_ground_bearing(int id, const Vec3& origin_W, const Vec3& bearing_W);
   void remember(int id, const Vec3& p_W);
-  void forget_grounded(int id);
+  void forget_if_flying(int id, double z_W);  // Seen at height z_W: forgotten if that is flying.
 
   NeighborPerceptionParams params_;
   bool printed_velocity_;      // ModelParams::neighbor_velocity == kPrinted.
