@@ -64,7 +64,7 @@ target_link_libraries(uvswarm_flight PUBLIC uvswarm_geometry uvswarm_yaml)
 add_library(uvswarm_flight_sim uvswarm/flight/dynamics.cpp uvswarm/flight/sensor_models.cpp)
 target_link_libraries(uvswarm_flight_sim PUBLIC uvswarm_flight uvswarm_world)
 
-add_library(uvswarm_agent uvswarm/agent/approach_cap.cpp uvswarm/agent/collision_supervisor.cpp uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/own_state_stage.cpp uvswarm/agent/neighbor_perception.cpp uvswarm/agent/obstacle_perception.cpp uvswarm/agent/mission.cpp uvswarm/agent/swarm_model_stage.cpp uvswarm/agent/command_shaping.cpp uvswarm/agent/onboard.cpp uvswarm/agent/flight_stack.cpp)
+add_library(uvswarm_agent uvswarm/agent/approach_cap.cpp uvswarm/agent/collision_supervisor.cpp uvswarm/agent/neighbor_tracker.cpp uvswarm/agent/own_state_stage.cpp uvswarm/agent/neighbor_perception.cpp uvswarm/agent/obstacle_perception.cpp uvswarm/agent/mission.cpp uvswarm/agent/swarm_model_stage.cpp uvswarm/agent/command_shaping.cpp uvswarm/agent/onboard.cpp uvswarm/agent/flight_stack.cpp uvswarm/agent/health_monitor.cpp)
 target_link_libraries(uvswarm_agent PUBLIC uvswarm_swarm uvswarm_uvdar uvswarm_lidar uvswarm_flight uvswarm_geometry)
 
 add_library(uvswarm_sim

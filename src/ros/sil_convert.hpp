@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -228,6 +229,8 @@ inline void to_msg(const agent::Command& c, const sim::AgentStatus& st, long tic
   s.lidar_neighbor_groups = st.lidar.neighbor_groups;
   s.lidar_circles = st.lidar.circles;
   s.lidar_lines = st.lidar.lines;
+  s.failsafe = static_cast<std::uint8_t>(st.failsafe);
+  s.failsafe_t_s = st.failsafe_t_s;
 }
 
 /// The simulator's side: the node's answer into the command and status.
@@ -254,6 +257,9 @@ inline void from_msg(const SilCommand& m, agent::Command& c, sim::AgentStatus& s
   st.mpc.softened = s.mpc_softened;
   st.avoidance_manoeuvres = s.avoidance_manoeuvres;
   st.lidar = {s.lidar_scans, s.lidar_garbage_scans, s.lidar_invalid_returns, s.lidar_neighbor_groups, s.lidar_circles, s.lidar_lines};
+  st.failsafe = s.failsafe <= static_cast<std::uint8_t>(agent::Failsafe::kPositionLost) ? static_cast<agent::Failsafe>(s.failsafe)
+                                                                                        : agent::Failsafe::kNone;
+  st.failsafe_t_s = s.failsafe_t_s;
 }
 
 }  // namespace uvswarm::ros1

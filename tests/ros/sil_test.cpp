@@ -234,6 +234,8 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   st.mpc = {11, 12, 13, 14, 15, 16, 17};
   st.avoidance_manoeuvres = 18;
   st.lidar = {19, 20, 21, 22, 23, 24};
+  st.failsafe = agent::Failsafe::kLaserLost;
+  st.failsafe_t_s = odd(26);
   ros1::SilCommand m;
   ros1::to_msg(c, st, 42, odd(25), m);
   agent::Command d;
@@ -261,6 +263,8 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   EXPECT_EQ(su.avoidance_manoeuvres, 18);
   EXPECT_EQ(su.lidar.scans, 19);
   EXPECT_EQ(su.lidar.lines, 24);
+  EXPECT_EQ(su.failsafe, agent::Failsafe::kLaserLost);
+  EXPECT_TRUE(same_bits(su.failsafe_t_s, st.failsafe_t_s));
 }
 
 // --- The whole run, through processes. ---

@@ -211,6 +211,72 @@ TEST(FaultsSummary, EachConfiguredFaultWithWhatItInjectedAndNothingWithout) {
   EXPECT_EQ(r.numerical_warnings, 0);
 }
 
+// ---- The onboard reaction (agent/health_monitor.hpp) ------------------------------------------
+
+// Two UAVs toward a trunk, long enough to take off, lose a sensor at 8 s, and land.
+const std::string kReaction =
+    "name: t\n"
+    "duration: 30\n"
+    "world:\n"
+    "  cylinders:\n"
+    "    - {center: [6, 1], radius: 0.3}\n"
+    "swarm:\n"
+    "  count: 2\n"
+    "  start: {positions: [[0, 0, 3], [0, 4, 3]]}\n"
+    "  goal: [30, 2, 3]\n"
+    "perception:\n"
+    "  neighbors: {model: uvdar-points}\n"
+    "  obstacles: {model: lidar}\n"
+    "flight: {model: full}\n";
+
+void expect_every_uav_landed_after(const std::string& path, const std::vector<std::string>& sets,
+                                   const std::string& failsafe, double from_s, double within_s) {
+  const Scenario s = load_scenario(path, sets);
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();
+  EXPECT_EQ(r.collisions_uav_uav, 0);
+  EXPECT_EQ(r.collisions_uav_obstacle, 0);
+  EXPECT_EQ(r.flight.landed, 2);
+  ASSERT_EQ(r.agents_why.size(), 2u);
+  for (const auto& w : r.agents_why) {
+    EXPECT_EQ(w.failsafe, failsafe);
+    EXPECT_GE(w.failsafe_t_s, from_s);
+    EXPECT_LE(w.failsafe_t_s, from_s + within_s);
+    EXPECT_EQ(w.goals_reached, 0);
+    EXPECT_EQ(w.why.rfind("landed after " + failsafe + " at ", 0), 0u) << w.why;
+  }
+  const auto j = summary_json(s, r, RunInfo{});
+  ASSERT_TRUE(j.contains("agents_why"));
+  EXPECT_EQ(j["agents_why"][0]["failsafe"], failsafe);
+}
+
+TEST(FaultsReaction, ALostLaserLandsEveryUavWhereItIsAndTheSummarySaysWhy) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kReaction);
+  // Garbage: no scan at all, found at the third (20 Hz).
+  expect_every_uav_landed_after(path, {"faults.laser.start=8", "faults.laser.mode=garbage"}, "laser lost", 8.0, 0.15);
+  // No return while the trunk (about 6 m ahead) cannot have left the range: found the same way.
+  expect_every_uav_landed_after(path, {"faults.laser.start=8"}, "laser lost", 8.0, 0.15);
+}
+
+TEST(FaultsReaction, ALostPositionLandsEveryUavAndTheSummarySaysWhy) {
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kReaction);
+  expect_every_uav_landed_after(path, {"faults.gnss_outage.start=8"}, "position lost", 8.0, 5.0);
+}
+
+TEST(FaultsReaction, NoFailsafeWithoutAFaultAndAMissedGoalSaysSo) {
+  ScratchDir dir;
+  const Scenario s = load_scenario(dir.write("s.yaml", kReaction), {"duration=12"});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();  // 12 s: not enough for the take-off and 30 m.
+  ASSERT_EQ(r.agents_why.size(), 2u);
+  for (const auto& w : r.agents_why) {
+    EXPECT_TRUE(w.failsafe.empty());
+    EXPECT_NE(w.why.find("not reached"), std::string::npos) << w.why;
+  }
+}
+
 TEST(FaultsDeterminism, BitIdenticalForOneAndTwoThreadsWithEveryFault) {
   // Two UAVs with UVDAR: the pool steps them in parallel; each fault's state is its agent's own.
   ScratchDir dir;

@@ -41,6 +41,13 @@ void FlightStack::request_landing(double /*t_s*/) {
   if (phase_ == FlightPhase::kSwarm && config_.land) phase_ = FlightPhase::kLanding;
 }
 
+void FlightStack::land_in_place(double t_s) {
+  request_landing(t_s);
+  if (phase_ != FlightPhase::kLanding || final_descent_) return;
+  final_descent_ = true;
+  hold_W_ = estimate_.p_W;
+}
+
 void FlightStack::hold_descent(bool hold) {
   hold = hold && phase_ == FlightPhase::kLanding && !final_descent_;
   if (hold && !descent_held_) held_z_m_ = estimate_.p_W.z();

@@ -75,6 +75,9 @@ class FlightStack {
   void control(double t_s, const Command& swarm, bool model_ran, flight::MotorVector& throttle);
   /// Starts the landing (from kSwarm; ignored otherwise or when the config says not to land).
   void request_landing(double t_s);
+  /// The failsafe's landing: request_landing, and the horizontal position held from now on (the final
+  /// descent's hold at any height: the UAV stops and goes straight down).
+  void land_in_place(double t_s);
   /// While landing above final_descent_height_m: `hold` stops the descent at the height it has
   /// (Onboard: not yet over the landing pad, Mission::descending); false resumes it.
   void hold_descent(bool hold);

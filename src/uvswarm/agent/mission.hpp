@@ -75,6 +75,8 @@ class Mission {
     return final_reached_ && entered_t_s_ >= 0.0 && t_s - entered_t_s_ >= params_.goal_dwell_s;
   }
 
+  /// The failsafe: no pad (the landing descends at once, where the UAV is).
+  void land_here() { params_.landing_pad_offset_W.reset(); }
   /// Within landing_pad_radius_m of the pad (always without one).
   bool over_pad(const OwnState& own) const;
   /// The landing descends: it has been over its pad at a model step since it started (latched, so

@@ -1,15 +1,22 @@
 #include "uvswarm/agent/onboard.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <optional>
 #include <utility>
 
 namespace uvswarm::agent {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
 Onboard::Onboard(AgentConfig config)
     : config_(std::move(config)),
       own_state_(config_.own_state),
       neighbors_(config_.neighbors, config_.model),
       obstacles_(config_.obstacles),
+      health_(config_.health),
       mission_(config_.mission),
       model_(config_.model),
       shaping_(config_.shaping, config_.model) {
@@ -32,6 +39,24 @@ const Command& Onboard::step(const SensorFrame& frame) {
   // 3. Obstacle perception: this tick's circles and lines (a scan: without our neighbors' returns).
   if (obstacles_.extracts(frame)) neighbors_.predict_H(frame.scan.t_s, own, scan_neighbors_H_);
   obstacles_.update({.frame = frame, .own = own, .neighbors_H = scan_neighbors_H_});
+  // The self-check. At the full flight level a failure lands the UAV where it is (health_monitor.hpp):
+  // without the laser straight down (a sideways move would be blind to the obstacles); without a
+  // position by the landing model, no pad (the relative senses still keep it apart; a held position
+  // would drift with the dead reckoning, blind to the neighbors).
+  std::optional<double> nearest_obstacle_m;
+  if (frame.scan.fresh) {
+    for (const ObstacleCircle& c : obstacles_.circles())
+      nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), c.c_H.head<2>().norm() - c.radius_m);
+    for (const ObstacleLine& l : obstacles_.lines())
+      nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), l.p_nearest_H.head<2>().norm());
+  }
+  health_.update({.frame = frame, .nearest_obstacle_m = nearest_obstacle_m,
+                  .estimator = flight_ ? &flight_->estimator_state() : nullptr});
+  if (flight_ && health_.failsafe() != Failsafe::kNone) {
+    mission_.land_here();
+    if (health_.failsafe() == Failsafe::kLaserLost) flight_->land_in_place(t_s);
+    else flight_->request_landing(t_s);
+  }
   // (The opt-in supervisor: the radio's messages, our broadcast, the manoeuvre.)
   if (supervisor_) supervisor_->update({.t_s = t_s, .radio = frame.radio, .flight = flight_.get()});
 

@@ -5,6 +5,7 @@
 //   1. own state            own_state_stage.hpp      the sample or the estimate (FlightStack::estimate); a ring for delayed detections
 //   2. neighbor perception  neighbor_perception.hpp  direct localization or UVDAR -> tracks in W -> the model's neighbors in H, with IDs
 //   3. obstacle perception  obstacle_perception.hpp  known circles and lines, or the laser's extraction -> inflated -> virtual particles
+//      (self-check)         health_monitor.hpp       a lost laser or position starts the failsafe: land where it is (full flight)
 //   4. mission              mission.hpp              the goal sequence; the take-off altitude, landing after the final goal
 //   5. swarm model          swarm_model_stage.hpp    swarm::step at lambda, with the circulation side's memory
 //   6. command shaping      command_shaping.hpp      every limit on the model's velocity, in one documented order -> Command
@@ -25,6 +26,7 @@
 #include "uvswarm/agent/collision_supervisor.hpp"
 #include "uvswarm/agent/command_shaping.hpp"
 #include "uvswarm/agent/flight_stack.hpp"
+#include "uvswarm/agent/health_monitor.hpp"
 #include "uvswarm/agent/mission.hpp"
 #include "uvswarm/agent/neighbor_perception.hpp"
 #include "uvswarm/agent/obstacle_perception.hpp"
@@ -40,6 +42,7 @@ struct AgentConfig {
   OwnStateParams own_state;            ///< 1. Own state.
   NeighborPerceptionParams neighbors;  ///< 2. Neighbor perception.
   ObstaclePerceptionParams obstacles;  ///< 3. Obstacle perception.
+  HealthParams health;                 ///< The self-check (acts at the full flight level only).
   MissionParams mission;               ///< 4. Mission.
   swarm::ModelParams model;            ///< 5. The swarming model.
   ShapingParams shaping;               ///< 6. Command shaping.
@@ -93,6 +96,9 @@ class Onboard {
   /// Avoidance manoeuvres the supervisor started (conflicts after a quiet spell), and whether one is on.
   long avoidance_manoeuvres() const { return supervisor_ ? supervisor_->manoeuvres() : 0; }
   bool avoiding(double t_s) const { return supervisor_ && supervisor_->avoiding(t_s); }
+  /// The self-check's failsafe (kNone: none) and when it started, s.
+  Failsafe failsafe() const { return health_.failsafe(); }
+  double failsafe_t_s() const { return health_.failsafe_t_s(); }
   /// The own state the last step used (the estimate at the full flight level).
   const OwnState& own() const { return own_state_.own(); }
 
@@ -101,6 +107,7 @@ class Onboard {
   OwnStateStage own_state_;
   NeighborPerception neighbors_;
   ObstaclePerception obstacles_;
+  HealthMonitor health_;
   Mission mission_;
   SwarmModelStage model_;
   CommandShaping shaping_;

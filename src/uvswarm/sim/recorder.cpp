@@ -239,6 +239,14 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                   {"circles_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.circles) / r.lidar.scans : 0.0},
                   {"lines_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.lines) / r.lidar.scans : 0.0}};
   if (s.faults.any()) j["faults"] = faults_json(s.faults, r.faults);
+  if (!r.agents_why.empty()) {
+    json why = json::array();
+    for (const auto& w : r.agents_why)
+      why.push_back({{"agent", w.agent}, {"goals_reached", w.goals_reached},
+                     {"failsafe", w.failsafe.empty() ? json(nullptr) : json(w.failsafe)},
+                     {"failsafe_t_s", w.failsafe.empty() ? json(nullptr) : json(w.failsafe_t_s)}, {"why", w.why}});
+    j["agents_why"] = why;
+  }
   return j;
 }
 

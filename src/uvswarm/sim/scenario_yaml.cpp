@@ -568,6 +568,10 @@ void resolve_agent_config(Scenario& s, MapReader& r) {
   ag.mission.goals_W = s.swarm.goals_W;
   ag.mission.goal_radius_m = s.swarm.goal_radius_m;
   if (ag.mission.goal_margin_m < 0.0) ag.mission.goal_margin_m = fc ? kFullFlightGoalMargin_m : 0.0;
+  // The self-check (acts at full flight): a position is lost beyond the navigation error the mission
+  // allows for (a zero margin: the full flight level's).
+  ag.health.max_speed_mps = ag.model.max_speed_mps;
+  ag.health.position_lost_m = ag.mission.goal_margin_m > 0.0 ? ag.mission.goal_margin_m : kFullFlightGoalMargin_m;
 
   // 6. Command shaping (the floor: read_swarm). The altitude band by default only with UVDAR; full
   // flight: the approach cap, braking at flight.approach_decel times the MPC's a_max.

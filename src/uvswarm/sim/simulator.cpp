@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
+#include <string>
 
 #include "uvswarm/geometry/check.hpp"
 #include "uvswarm/sim/metrics.hpp"
@@ -52,6 +54,8 @@ AgentStatus status_of(const agent::Onboard& a) {
   }
   s.avoidance_manoeuvres = a.avoidance_manoeuvres();
   s.lidar = a.lidar_counts();
+  s.failsafe = a.failsafe();
+  s.failsafe_t_s = a.failsafe_t_s();
   return s;
 }
 
@@ -421,6 +425,28 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.mean_uav_distance_m = samples ? mean_sum / samples : 0.0;
   summary_.settled_spacing_m = settled_samples ? settled_sum / settled_samples : 0.0;
   summary_.goal_reached_fraction = goal_reached_fraction();
+  // Why a UAV missed a goal (or started a failsafe): its own self-check's words, else the clock.
+  summary_.agents_why.clear();
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const AgentStatus st = link_ ? remote_status_[i] : status_of(agents_[i]);
+    const int goals = static_cast<int>(sc_.swarm.goals_W.size());
+    if (st.failsafe == agent::Failsafe::kNone && goals_reached_[i] >= goals) continue;
+    RunSummary::AgentWhy w;
+    w.agent = static_cast<int>(i);
+    w.goals_reached = goals_reached_[i];
+    char t[32];
+    if (st.failsafe != agent::Failsafe::kNone) {
+      w.failsafe = agent::to_string(st.failsafe);
+      w.failsafe_t_s = st.failsafe_t_s;
+      std::snprintf(t, sizeof t, "%.1f", st.failsafe_t_s);
+      w.why = (st.landed_s ? "landed after " : "landing after ") + w.failsafe + " at " + t + " s";
+    } else {
+      std::snprintf(t, sizeof t, "%.1f", state_.t_s);
+      w.why = std::string(st.landed_s ? "landed" : "flying") + " at the end of the run (" + t + " s), goal " +
+              std::to_string(goals_reached_[i] + 1) + " of " + std::to_string(goals) + " not reached";
+    }
+    summary_.agents_why.push_back(std::move(w));
+  }
   for (int c : nonfinite_) summary_.numerical_warnings += c;
   // Smoothness: per UAV, then the mean over the UAVs where it is defined; an open leg ends here.
   double accel_sum = 0.0, ratio_sum = 0.0;

@@ -88,6 +88,15 @@ struct RunSummary {
   agent::LidarCounts lidar;          ///< What the agents' extraction saw, summed (garbage_scans: the warnings).
   FlightSummary flight;              ///< Full flight level only.
   FaultCounts faults;                ///< What the scenario's faults injected (summary.json "faults").
+  /// Per UAV that started a failsafe or missed a goal: why (summary.json "agents_why"), in agent order.
+  struct AgentWhy {
+    int agent = 0;
+    int goals_reached = 0;
+    std::string failsafe;             ///< to_string(Failsafe), or empty.
+    double failsafe_t_s = -1.0;
+    std::string why;                  ///< One line: "landed after position lost at 41.2 s", ...
+  };
+  std::vector<AgentWhy> agents_why;
 };
 
 class Simulator;
@@ -106,6 +115,8 @@ struct AgentStatus {
   flight::MpcStats mpc;                   ///< Full flight: the MPC's counters.
   long avoidance_manoeuvres = 0;          ///< The supervisor's manoeuvres.
   agent::LidarCounts lidar;               ///< The laser extraction's counts.
+  agent::Failsafe failsafe = agent::Failsafe::kNone;  ///< The self-check's failsafe (health_monitor.hpp),
+  double failsafe_t_s = -1.0;             ///< and when it started, s.
 };
 /// The status of an in-process agent.
 AgentStatus status_of(const agent::Onboard& a);

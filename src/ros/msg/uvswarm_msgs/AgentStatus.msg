@@ -23,3 +23,5 @@ int64 lidar_invalid_returns
 int64 lidar_neighbor_groups
 int64 lidar_circles
 int64 lidar_lines
+uint8 failsafe
+float64 failsafe_t_s

@@ -1,0 +1,67 @@
+#include "uvswarm/agent/health_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "uvswarm/geometry/check.hpp"
+
+namespace uvswarm::agent {
+
+std::string to_string(Failsafe f) {
+  switch (f) {
+    case Failsafe::kNone: return "none";
+    case Failsafe::kLaserLost: return "laser lost";
+    case Failsafe::kPositionLost: return "position lost";
+  }
+  return "?";
+}
+
+HealthMonitor::HealthMonitor(const HealthParams& params) : params_(params) {
+  UVSWARM_CHECK(params_.laser_bad_scans >= 1 && params_.max_speed_mps > 0.0 && params_.position_lost_m > 0.0,
+                "health: laser_bad_scans >= 1, max_speed_mps > 0, position_lost_m > 0");
+}
+
+void HealthMonitor::fail(Failsafe f, double t_s) {
+  if (failsafe_ != Failsafe::kNone) return;
+  failsafe_ = f;
+  failsafe_t_s_ = t_s;
+}
+
+void HealthMonitor::update(const HealthInput& in) {
+  const SensorFrame& frame = in.frame;
+  if (frame.scan.fresh) {
+    const lidar::LaserScan& s = frame.scan;
+    bool any_value = false, any_return = false;
+    for (float r : s.ranges_m) {
+      if (std::isnan(r)) continue;
+      any_value = true;
+      any_return = any_return || r < std::numeric_limits<float>::infinity();
+    }
+    const bool impossible_empty = any_value && !any_return && obstacle_t_s_ &&
+                                  obstacle_m_ + 2.0 * params_.max_speed_mps * (s.t_s - *obstacle_t_s_) < s.range_max_m;
+    if (!any_value || impossible_empty) {
+      if (++bad_scans_ >= params_.laser_bad_scans) fail(Failsafe::kLaserLost, s.t_s);
+    } else {
+      bad_scans_ = 0;
+    }
+    if (any_return && in.nearest_obstacle_m) {
+      obstacle_t_s_ = s.t_s;
+      obstacle_m_ = *in.nearest_obstacle_m;
+    }
+  }
+  if (in.estimator) {
+    const flight::EstimatorState& e = *in.estimator;
+    if (frame.flight.gnss_fresh) {
+      gnss_t_s_ = frame.t_s;
+      sigma_v_mps_ = std::sqrt(std::max(e.axis[0].P(1, 1), e.axis[1].P(1, 1)));
+      sigma_b_mps2_ = std::sqrt(std::max(e.axis[0].P(3, 3), e.axis[1].P(3, 3)));
+    } else if (gnss_t_s_) {
+      const double dt = frame.t_s - *gnss_t_s_;
+      if (sigma_v_mps_ * dt + 0.5 * sigma_b_mps2_ * dt * dt > params_.position_lost_m)
+        fail(Failsafe::kPositionLost, frame.t_s);
+    }
+  }
+}
+
+}  // namespace uvswarm::agent

@@ -1,0 +1,65 @@
+// The onboard self-check (between stages 3 and 4 of Onboard::step): what this UAV's own sensors say
+// about themselves. A sensor the loop cannot fly on, found failed, starts the failsafe: the UAV lands
+// where it is (Onboard; the reasons and measurements: docs/faults.md). Latched: a landing is final.
+//
+// Checks, each from a principle a reader can verify:
+//  - the laser is lost after `laser_bad_scans` scans in a row that are no scan (no beam a range or a
+//    REP 117 special: NaN throughout) or empty where the world cannot be: no return at all while an
+//    obstacle (a trunk or a wall: tall, unlike a neighbor, which leaves the scan plane when the heights
+//    change) was extracted r m away at t_r with r + 2 v_max (t - t_r) < range_max: it cannot have
+//    left the laser's range, and it spans several beams even there (1600 per turn: 5.5 cm apart at
+//    14 m). An empty scan in open space is no fault: a laser that goes dark there is found only once
+//    it should have shown an obstacle.
+//  - the position is lost once dead reckoning since the last GNSS fix can be off by more than
+//    `position_lost_m`: the drift bound sigma_v t + sigma_b t^2 / 2, with the estimator's own
+//    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "uvswarm/agent/sensor_frame.hpp"
+#include "uvswarm/flight/estimator.hpp"
+
+namespace uvswarm::agent {
+
+enum class Failsafe { kNone, kLaserLost, kPositionLost };
+std::string to_string(Failsafe f);  ///< "none", "laser lost", "position lost" (the summary's words).
+
+struct HealthParams {
+  int laser_bad_scans = 3;          ///< Scans in a row that lose the laser (>= 1).
+  double max_speed_mps = 2.0;       ///< v_max of every UAV (the model's), m/s (> 0).
+  /// The drift bound that loses the position, m (> 0): the goal margin, the navigation error the
+  /// mission allows for (MissionParams::goal_margin_m at the full flight level).
+  double position_lost_m = 1.0;
+};
+
+struct HealthInput {
+  const SensorFrame& frame;                            ///< This tick's samples (laser, GNSS).
+  /// With a fresh scan: the nearest obstacle extracted from it (ObstaclePerception), m (none: none).
+  std::optional<double> nearest_obstacle_m = std::nullopt;
+  const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).
+};
+
+class HealthMonitor {
+ public:
+  explicit HealthMonitor(const HealthParams& params);
+  void update(const HealthInput& in);
+  /// The first failure found (kNone: none yet) and when, s.
+  Failsafe failsafe() const { return failsafe_; }
+  double failsafe_t_s() const { return failsafe_t_s_; }
+
+ private:
+  void fail(Failsafe f, double t_s);
+  HealthParams params_;
+  Failsafe failsafe_ = Failsafe::kNone;
+  double failsafe_t_s_ = -1.0;
+  int bad_scans_ = 0;
+  std::optional<double> obstacle_t_s_;  // The last scan with an obstacle, s,
+  double obstacle_m_ = 0.0;             // and its nearest, m.
+  std::optional<double> gnss_t_s_;     // The last GNSS fix, s,
+  double sigma_v_mps_ = 0.0;           // and the estimate's velocity std then (worse lateral axis),
+  double sigma_b_mps2_ = 0.0;          // and accelerometer-bias std.
+};
+
+}  // namespace uvswarm::agent

@@ -1,0 +1,107 @@
+// Unit tests of src/uvswarm/agent/health_monitor: the self-check finds a laser that returns no scan,
+// or an empty one where an obstacle cannot have left its range, and a position that dead reckoning
+// can no longer hold within the bound; latched, with the time of the first failure.
+#include "uvswarm/agent/health_monitor.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+namespace uvswarm::agent {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// A fresh 1600-beam scan at t_s, every beam `value` but beam 0 (`first`).
+SensorFrame scan_frame(double t_s, float value, float first) {
+  SensorFrame f;
+  f.t_s = t_s;
+  f.scan.fresh = true;
+  f.scan.t_s = t_s;
+  f.scan.ranges_m.assign(1600, value);
+  f.scan.ranges_m[0] = first;
+  return f;
+}
+
+HealthParams params() { return {.laser_bad_scans = 3, .max_speed_mps = 2.0, .position_lost_m = 1.0}; }
+
+TEST(HealthMonitor, ScansOfNothingButNaNLoseTheLaserAfterThreeInARow) {
+  HealthMonitor h(params());
+  h.update({.frame = scan_frame(0.0, kInf, 3.0f), .nearest_obstacle_m = 2.7});
+  h.update({.frame = scan_frame(0.1, kNaN, kNaN)});
+  h.update({.frame = scan_frame(0.2, kNaN, kNaN)});
+  EXPECT_EQ(h.failsafe(), Failsafe::kNone) << "two";
+  h.update({.frame = scan_frame(0.3, kNaN, 5.0f)});
+  EXPECT_EQ(h.failsafe(), Failsafe::kNone) << "one beam a range: a scan, the count restarts";
+  for (double t : {0.4, 0.5, 0.6}) h.update({.frame = scan_frame(t, kNaN, kNaN)});
+  EXPECT_EQ(h.failsafe(), Failsafe::kLaserLost);
+  EXPECT_DOUBLE_EQ(h.failsafe_t_s(), 0.6);
+  h.update({.frame = scan_frame(0.7, kInf, 3.0f), .nearest_obstacle_m = 2.7});
+  EXPECT_EQ(h.failsafe(), Failsafe::kLaserLost) << "latched";
+}
+
+TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange) {
+  // Open space: empty scans for ever are no fault.
+  HealthMonitor open(params());
+  for (int k = 0; k < 50; ++k) open.update({.frame = scan_frame(0.1 * k, kInf, kInf)});
+  EXPECT_EQ(open.failsafe(), Failsafe::kNone);
+  // A trunk 3 m away, then nothing: it cannot be 14 m away 0.3 s later.
+  HealthMonitor near(params());
+  near.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0});
+  for (double t : {0.1, 0.2, 0.3}) near.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(near.failsafe(), Failsafe::kLaserLost);
+  // One 13 m away may have left it (13 + 2 * 2 m/s * 0.3 s > 14 m) before the third empty scan.
+  HealthMonitor far(params());
+  far.update({.frame = scan_frame(0.0, kInf, 13.2f), .nearest_obstacle_m = 13.0});
+  for (double t : {0.1, 0.2, 0.3, 0.4, 0.5}) far.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(far.failsafe(), Failsafe::kNone);
+  // A return but no obstacle (a neighbor, which leaves the plane when the heights change): no fault.
+  HealthMonitor neighbor(params());
+  neighbor.update({.frame = scan_frame(0.0, kInf, 3.2f)});
+  for (double t : {0.1, 0.2, 0.3}) neighbor.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(neighbor.failsafe(), Failsafe::kNone);
+}
+
+TEST(HealthMonitor, ThePositionIsLostOnceDeadReckoningCanDriftPastTheBound) {
+  // At the last fix the estimate's velocity std is 0.2 m/s and its accelerometer-bias std 0.02 m/s²:
+  // 0.2 t + 0.01 t² reaches 1 m at t = 4.14 s.
+  flight::EstimatorState e;
+  for (auto& a : e.axis) {
+    a.P.setZero();
+    a.P(1, 1) = 0.2 * 0.2;
+    a.P(3, 3) = 0.02 * 0.02;
+  }
+  e.axis[0].P(1, 1) = 0.1 * 0.1;  // The worse axis counts.
+  HealthMonitor h(params());
+  SensorFrame f;
+  f.t_s = 10.0;
+  f.flight.gnss_fresh = true;
+  h.update({.frame = f, .estimator = &e});
+  f.flight.gnss_fresh = false;
+  for (double t = 10.01; t < 14.1; t += 0.01) {
+    f.t_s = t;
+    h.update({.frame = f, .estimator = &e});
+  }
+  EXPECT_EQ(h.failsafe(), Failsafe::kNone) << "4.1 s";
+  for (double t = 14.1; t < 14.2; t += 0.01) {
+    f.t_s = t;
+    h.update({.frame = f, .estimator = &e});
+  }
+  EXPECT_EQ(h.failsafe(), Failsafe::kPositionLost);
+  EXPECT_NEAR(h.failsafe_t_s(), 14.14, 0.011);
+  // Without the estimator (the kinematic level) there is no position to lose.
+  HealthMonitor k(params());
+  for (double t = 0.0; t < 30.0; t += 0.5) {
+    f.t_s = t;
+    k.update({.frame = f});
+  }
+  EXPECT_EQ(k.failsafe(), Failsafe::kNone);
+  EXPECT_EQ(to_string(Failsafe::kPositionLost), "position lost");
+  EXPECT_EQ(to_string(Failsafe::kLaserLost), "laser lost");
+}
+
+}  // namespace
+}  // namespace uvswarm::agent
