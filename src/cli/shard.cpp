@@ -124,8 +124,8 @@ std::string file_digest(const std::string& path) {
 
 std::string csv_cell(const json& v) {
   if (v.is_null()) return "";
-  if (v.is_string()) {
-    const std::string s = v.get<std::string>();
+  if (v.is_string() || v.is_structured()) {  // A list (offset_W_m, agents_why) as its JSON, quoted.
+    const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
     if (s.find_first_of(",\"\n") == std::string::npos) return s;
     std::string quoted = "\"";
     for (char c : s) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);

@@ -326,5 +326,47 @@ TEST(Cli, SweepValidatesEveryRunBeforeRunningAny) {
   EXPECT_FALSE(fs::exists(target));
 }
 
+// A summary field that is a list (a fault's offset, agents_why) is one quoted CSV cell: every row of
+// sweep.csv has the header's columns.
+TEST(Cli, ASweepCsvKeepsListFieldsInOneQuotedCell) {
+  ScratchDir dir;
+  const fs::path scenario = dir.path() / "pair.yaml";
+  std::ofstream(scenario) << "name: pair\nduration: 2\nswarm:\n  count: 2\n"
+                             "  start: {positions: [[0, 0, 2], [0, 4, 2]]}\n  goal: [10, 0, 2]\n"
+                             "flight: {model: full}\n";
+  const fs::path target = dir.path() / "sweep";
+  const Result r = run_cli("sweep " + quote(scenario.string()) +
+                               " --seeds 1..2 --set faults.gnss_jump.t=0.5 --set faults.gnss_jump.metres=2 --quiet --out " +
+                               quote(target.string()),
+                           dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream f(target / "sweep.csv");
+  const auto cells = [](const std::string& line) {  // RFC 4180: quoted cells, "" for a quote.
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
+      else if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) out.emplace_back();
+      else out.back() += c;
+    }
+    return out;
+  };
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  const auto header = cells(line);
+  const auto col = std::find(header.begin(), header.end(), "faults.gnss_jump.offset_W_m");
+  ASSERT_NE(col, header.end());
+  int rows = 0;
+  while (std::getline(f, line)) {
+    const auto row = cells(line);
+    ASSERT_EQ(row.size(), header.size()) << line;
+    EXPECT_EQ(row[static_cast<std::size_t>(col - header.begin())], "[2.0,0.0,0.0]");
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2);
+}
+
 }  // namespace
 }  // namespace uvswarm::cli
