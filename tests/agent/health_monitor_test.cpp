@@ -48,17 +48,33 @@ TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange
   HealthMonitor open(params());
   for (int k = 0; k < 50; ++k) open.update({.frame = scan_frame(0.1 * k, kInf, kInf)});
   EXPECT_EQ(open.failsafe(), Failsafe::kNone);
-  // A trunk 3 m away, then nothing: it cannot be 14 m away 0.3 s later.
-  HealthMonitor near(params());
-  near.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0});
-  for (double t : {0.1, 0.2, 0.3}) near.update({.frame = scan_frame(t, kInf, kInf)});
-  EXPECT_EQ(near.failsafe(), Failsafe::kLaserLost);
-  // One 13 m away may have left it (13 + 2 * 2 m/s * 0.3 s > 14 m) before the third empty scan.
+  // Trunks (three circles), the nearest 3 m away, then nothing: it cannot be 14 m away 0.3 s later.
+  HealthMonitor forest(params());
+  forest.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 3});
+  for (double t : {0.1, 0.2, 0.3}) forest.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(forest.failsafe(), Failsafe::kLaserLost);
+  // A wall's face likewise.
+  HealthMonitor wall(params());
+  wall.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .lines = 1});
+  for (double t : {0.1, 0.2, 0.3}) wall.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(wall.failsafe(), Failsafe::kLaserLost);
+  // One or two circles may be neighbors the tracks missed, which leave the plane: no fault.
+  HealthMonitor two(params());
+  two.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 2});
+  for (double t : {0.1, 0.2, 0.3}) two.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(two.failsafe(), Failsafe::kNone);
+  // The trunks seen, then a scan of just two: the memory is of what may leave the plane.
+  HealthMonitor thinned(params());
+  thinned.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 3});
+  thinned.update({.frame = scan_frame(0.05, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 2});
+  for (double t : {0.1, 0.2, 0.3}) thinned.update({.frame = scan_frame(t, kInf, kInf)});
+  EXPECT_EQ(thinned.failsafe(), Failsafe::kNone);
+  // Trunks 13 m away may have left the range (13 + 2 * 2 m/s * 0.3 s > 14 m) by the third empty scan.
   HealthMonitor far(params());
-  far.update({.frame = scan_frame(0.0, kInf, 13.2f), .nearest_obstacle_m = 13.0});
+  far.update({.frame = scan_frame(0.0, kInf, 13.2f), .nearest_obstacle_m = 13.0, .circles = 3});
   for (double t : {0.1, 0.2, 0.3, 0.4, 0.5}) far.update({.frame = scan_frame(t, kInf, kInf)});
   EXPECT_EQ(far.failsafe(), Failsafe::kNone);
-  // A return but no obstacle (a neighbor, which leaves the plane when the heights change): no fault.
+  // A return but no obstacle (a neighbor's, dropped by the extraction): no fault.
   HealthMonitor neighbor(params());
   neighbor.update({.frame = scan_frame(0.0, kInf, 3.2f)});
   for (double t : {0.1, 0.2, 0.3}) neighbor.update({.frame = scan_frame(t, kInf, kInf)});

@@ -213,13 +213,15 @@ TEST(FaultsSummary, EachConfiguredFaultWithWhatItInjectedAndNothingWithout) {
 
 // ---- The onboard reaction (agent/health_monitor.hpp) ------------------------------------------
 
-// Two UAVs toward a trunk, long enough to take off, lose a sensor at 8 s, and land.
+// Two UAVs toward three trunks (a sparse forest), long enough to take off, lose a sensor at 8 s, and land.
 const std::string kReaction =
     "name: t\n"
     "duration: 30\n"
     "world:\n"
     "  cylinders:\n"
-    "    - {center: [6, 1], radius: 0.3}\n"
+    "    - {center: [10, -1], radius: 0.3}\n"
+    "    - {center: [11, 3], radius: 0.3}\n"
+    "    - {center: [12, 6], radius: 0.3}\n"
     "swarm:\n"
     "  count: 2\n"
     "  start: {positions: [[0, 0, 3], [0, 4, 3]]}\n"
@@ -255,7 +257,7 @@ TEST(FaultsReaction, ALostLaserLandsEveryUavWhereItIsAndTheSummarySaysWhy) {
   const std::string path = dir.write("s.yaml", kReaction);
   // Garbage: no scan at all, found at the third (20 Hz).
   expect_every_uav_landed_after(path, {"faults.laser.start=8", "faults.laser.mode=garbage"}, "laser lost", 8.0, 0.15);
-  // No return while the trunk (about 6 m ahead) cannot have left the range: found the same way.
+  // No return while the trunks (about 6 m ahead) cannot have left the range: found the same way.
   expect_every_uav_landed_after(path, {"faults.laser.start=8"}, "laser lost", 8.0, 0.15);
 }
 

@@ -45,9 +45,11 @@ void HealthMonitor::update(const HealthInput& in) {
     } else {
       bad_scans_ = 0;
     }
-    if (any_return && in.nearest_obstacle_m) {
+    if (any_return && in.nearest_obstacle_m && (in.lines > 0 || in.circles >= kForestCircles)) {
       obstacle_t_s_ = s.t_s;
       obstacle_m_ = *in.nearest_obstacle_m;
+    } else if (any_return) {
+      obstacle_t_s_.reset();  // What we see now may all leave the plane.
     }
   }
   if (in.estimator) {

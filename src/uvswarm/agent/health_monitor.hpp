@@ -4,12 +4,14 @@
 //
 // Checks, each from a principle a reader can verify:
 //  - the laser is lost after `laser_bad_scans` scans in a row that are no scan (no beam a range or a
-//    REP 117 special: NaN throughout) or empty where the world cannot be: no return at all while an
-//    obstacle (a trunk or a wall: tall, unlike a neighbor, which leaves the scan plane when the heights
-//    change) was extracted r m away at t_r with r + 2 v_max (t - t_r) < range_max: it cannot have
-//    left the laser's range, and it spans several beams even there (1600 per turn: 5.5 cm apart at
-//    14 m). An empty scan in open space is no fault: a laser that goes dark there is found only once
-//    it should have shown an obstacle.
+//    REP 117 special: NaN throughout) or empty where the world cannot be: no return at all while
+//    obstacles that cannot leave the scan plane were extracted, the nearest r m away at t_r, with
+//    r + 2 v_max (t - t_r) < range_max (they cannot have left the laser's range, and span several
+//    beams even there: 1600 per turn, 5.5 cm apart at 14 m). Which cannot leave the plane: a wall's
+//    face (a line), or `kForestCircles` separate circles; one or two circles may be neighbors the
+//    tracks missed, which leave the plane when the heights change (measured: faultless paper runs
+//    lost single circles so, docs/faults.md). An empty scan in open space is no fault: a laser that
+//    goes dark there is found only once it should have shown an obstacle.
 //  - the position is lost once dead reckoning since the last GNSS fix can be off by more than
 //    `position_lost_m`: the drift bound sigma_v t + sigma_b t^2 / 2, with the estimator's own
 //    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
@@ -36,13 +38,17 @@ struct HealthParams {
 
 struct HealthInput {
   const SensorFrame& frame;                            ///< This tick's samples (laser, GNSS).
-  /// With a fresh scan: the nearest obstacle extracted from it (ObstaclePerception), m (none: none).
+  /// With a fresh scan, what ObstaclePerception extracted from it: the nearest obstacle, m (none:
+  /// none), and how many circles and lines.
   std::optional<double> nearest_obstacle_m = std::nullopt;
+  int circles = 0;
+  int lines = 0;
   const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).
 };
 
 class HealthMonitor {
  public:
+  static constexpr int kForestCircles = 3;
   explicit HealthMonitor(const HealthParams& params);
   void update(const HealthInput& in);
   /// The first failure found (kNone: none yet) and when, s.

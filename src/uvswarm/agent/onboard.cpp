@@ -51,6 +51,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
       nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), l.p_nearest_H.head<2>().norm());
   }
   health_.update({.frame = frame, .nearest_obstacle_m = nearest_obstacle_m,
+                  .circles = static_cast<int>(obstacles_.circles().size()),
+                  .lines = static_cast<int>(obstacles_.lines().size()),
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
     mission_.land_here();
