@@ -13,7 +13,8 @@ FlightStack::FlightStack(const FlightStackConfig& config, double takeoff_altitud
       estimator_(config.estimator),
       so3_(flight::So3Params::for_airframe(flight::Airframe(config.airframe))),
       autopilot_(flight::Airframe(config.airframe), config.rate),
-      mpc_(config.mpc, config.constraints) {
+      mpc_(config.mpc, config.constraints),
+      descent_mps_(config.landing_speed_mps) {
   UVSWARM_CHECK(config_.dt_s > 0.0 && config_.landing_speed_mps > 0.0, "positive tick and landing speed");
   const auto n = static_cast<std::size_t>(config_.mpc.horizon_steps);
   samples_W_.assign(n, Vec3::Zero());
@@ -41,9 +42,12 @@ void FlightStack::request_landing(double /*t_s*/) {
   if (phase_ == FlightPhase::kSwarm && config_.land) phase_ = FlightPhase::kLanding;
 }
 
-void FlightStack::land_in_place(double t_s) {
+void FlightStack::land_now(double t_s, bool hold_position) {
   request_landing(t_s);
-  if (phase_ != FlightPhase::kLanding || final_descent_) return;
+  if (phase_ != FlightPhase::kLanding) return;
+  const double brake_mps = std::sqrt(2.0 * config_.constraints.vertical.a_max * config_.final_descent_height_m);
+  descent_mps_ = std::max(config_.landing_speed_mps, brake_mps);
+  if (!hold_position || final_descent_) return;
   final_descent_ = true;
   hold_W_ = estimate_.p_W;
 }
@@ -92,7 +96,7 @@ void FlightStack::control(double t_s, const Command& swarm, bool model_ran, flig
       Vec3 p = swarm.p_ref_W + swarm.v_ref_W * std::min(times[i] - config_.model_period_s, config_.trajectory_lead_s);
       if (final_descent_) p.head<2>() = hold_W_.head<2>();
       if (landing && descent_held_) p.z() = held_z_m_;
-      else if (landing) p.z() = std::max(e.p_W.z() - config_.landing_speed_mps * times[i], config_.touchdown_target_m);
+      else if (landing) p.z() = std::max(e.p_W.z() - descent_mps_ * times[i], config_.touchdown_target_m);
       samples_W_[i] = p;
       headings_[i] = heading_rad_;
     }

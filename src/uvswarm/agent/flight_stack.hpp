@@ -75,9 +75,11 @@ class FlightStack {
   void control(double t_s, const Command& swarm, bool model_ran, flight::MotorVector& throttle);
   /// Starts the landing (from kSwarm; ignored otherwise or when the config says not to land).
   void request_landing(double t_s);
-  /// The failsafe's landing: request_landing, and the horizontal position held from now on (the final
-  /// descent's hold at any height: the UAV stops and goes straight down).
-  void land_in_place(double t_s);
+  /// The failsafe's landing: request_landing, at the fastest descent the MPC can brake from within
+  /// final_descent_height_m, sqrt(2 a_max,z h) (1 m/s: the less time flown on a failed sensor the
+  /// better); with `hold_position` the horizontal position held from now on (the final descent's
+  /// hold at any height: the UAV stops and goes straight down).
+  void land_now(double t_s, bool hold_position);
   /// While landing above final_descent_height_m: `hold` stops the descent at the height it has
   /// (Onboard: not yet over the landing pad, Mission::descending); false resumes it.
   void hold_descent(bool hold);
@@ -119,6 +121,7 @@ class FlightStack {
   bool final_descent_ = false;       // Landing below final_descent_height_m: horizontal position held.
   Vec3 hold_W_ = Vec3::Zero();
   bool descent_held_ = false;        // hold_descent: the landing's height is held at held_z_m_.
+  double descent_mps_;               // The landing's descent speed (landing_speed_mps; land_now: faster).
   double held_z_m_ = 0.0;
   std::optional<double> takeoff_done_s_, landed_s_;
   std::vector<Vec3> samples_W_;      // Scratch: the MPC trajectory, one per node.

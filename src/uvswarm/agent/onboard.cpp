@@ -56,8 +56,7 @@ const Command& Onboard::step(const SensorFrame& frame) {
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
     mission_.land_here();
-    if (health_.failsafe() == Failsafe::kLaserLost) flight_->land_in_place(t_s);
-    else flight_->request_landing(t_s);
+    flight_->land_now(t_s, /*hold_position=*/health_.failsafe() == Failsafe::kLaserLost);
   }
   // (The opt-in supervisor: the radio's messages, our broadcast, the manoeuvre.)
   if (supervisor_) supervisor_->update({.t_s = t_s, .radio = frame.radio, .flight = flight_.get()});
