@@ -231,6 +231,8 @@ inline void to_msg(const agent::Command& c, const sim::AgentStatus& st, long tic
   s.lidar_lines = st.lidar.lines;
   s.failsafe = static_cast<std::uint8_t>(st.failsafe);
   s.failsafe_t_s = st.failsafe_t_s;
+  s.frame_jump_m = st.frame_jump_m;
+  s.frame_jump_t_s = st.frame_jump_t_s;
 }
 
 /// The simulator's side: the node's answer into the command and status.
@@ -260,6 +262,8 @@ inline void from_msg(const SilCommand& m, agent::Command& c, sim::AgentStatus& s
   st.failsafe = s.failsafe <= static_cast<std::uint8_t>(agent::Failsafe::kPositionLost) ? static_cast<agent::Failsafe>(s.failsafe)
                                                                                         : agent::Failsafe::kNone;
   st.failsafe_t_s = s.failsafe_t_s;
+  st.frame_jump_m = s.frame_jump_m;
+  st.frame_jump_t_s = s.frame_jump_t_s;
 }
 
 }  // namespace uvswarm::ros1

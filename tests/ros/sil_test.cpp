@@ -236,6 +236,8 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   st.lidar = {19, 20, 21, 22, 23, 24};
   st.failsafe = agent::Failsafe::kLaserLost;
   st.failsafe_t_s = odd(26);
+  st.frame_jump_m = odd(27);
+  st.frame_jump_t_s = odd(28);
   ros1::SilCommand m;
   ros1::to_msg(c, st, 42, odd(25), m);
   agent::Command d;
@@ -265,6 +267,8 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   EXPECT_EQ(su.lidar.lines, 24);
   EXPECT_EQ(su.failsafe, agent::Failsafe::kLaserLost);
   EXPECT_TRUE(same_bits(su.failsafe_t_s, st.failsafe_t_s));
+  EXPECT_TRUE(same_bits(su.frame_jump_m, st.frame_jump_m));
+  EXPECT_TRUE(same_bits(su.frame_jump_t_s, st.frame_jump_t_s));
 }
 
 // --- The whole run, through processes. ---

@@ -267,6 +267,27 @@ TEST(FaultsReaction, ALostPositionLandsEveryUavAndTheSummarySaysWhy) {
   expect_every_uav_landed_after(path, {"faults.gnss_outage.start=8"}, "position lost", 8.0, 5.0);
 }
 
+TEST(FaultsReaction, AGnssJumpMovesTheOdometryFrameNotTheUavs) {
+  // 5 m along x at 8 s: the estimator gates it for 1 s, then re-initialises; the MPC's model and every
+  // stage's memory move with the frame, so the bodies fly on (without that they lurched at 5 m/s).
+  ScratchDir dir;
+  const Scenario s = load_scenario(dir.write("s.yaml", kReaction),
+                                   {"faults.gnss_jump.t=8", "faults.gnss_jump.metres=5", "duration=14"});
+  Simulator sim(s, 1);
+  double fastest_mps = 0.0;
+  while (sim.state().t_s < 14.0 - 1e-9) {
+    sim.step();
+    if (sim.state().t_s > 8.0)
+      for (const Vec3& v : sim.state().v_W) fastest_mps = std::max(fastest_mps, v.head<2>().norm());
+  }
+  EXPECT_LT(fastest_mps, s.swarm.agent.model.max_speed_mps + 0.5);
+  for (int i = 0; i < 2; ++i) {
+    const AgentStatus st = status_of(sim.onboard(i));
+    EXPECT_NEAR(st.frame_jump_m, 5.0, 0.3);
+    EXPECT_NEAR(st.frame_jump_t_s, 9.0, 0.15) << "10 rejected fixes at 10 Hz";
+  }
+}
+
 TEST(FaultsReaction, NoFailsafeWithoutAFaultAndAMissedGoalSaysSo) {
   ScratchDir dir;
   const Scenario s = load_scenario(dir.write("s.yaml", kReaction), {"duration=12"});

@@ -23,8 +23,34 @@ FlightStack::FlightStack(const FlightStackConfig& config, double takeoff_altitud
 
 const OwnState& FlightStack::estimate(const flight::FlightSensors& sensors) {
   // The estimator's input is the controller's last desired acceleration (0 while the motors idle).
+  const long resets = estimator_state_.resets;
+  const Vec3 predicted_W = estimate_.p_W + estimate_.v_W * config_.dt_s;
   estimator_.step(sensors, so3_out_.a_desired_W, estimator_state_);
+  const bool was_valid = estimate_.valid;
   estimate_ = estimator_.estimate(estimator_state_);
+  frame_shift_W_.setZero();
+  if (was_valid && estimator_state_.resets > resets) {
+    // An axis re-initialised at a measurement outside its gate: the frame W moved under us. What is
+    // kept in W moves with it, so that the body does not (the MPC's model, the held points).
+    const flight::EstimatorParams& ep = config_.estimator;
+    const double gate[3] = {ep.gnss_gate_m, ep.gnss_gate_m, std::min(ep.gnss_vertical_gate_m, ep.range_gate_m)};
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(estimate_.p_W[k] - predicted_W[k]) > gate[k]) frame_shift_W_[k] = estimate_.p_W[k] - predicted_W[k];
+    if (frame_shift_W_ != Vec3::Zero()) {
+      if (phase_ != FlightPhase::kGround && phase_ != FlightPhase::kLanded) {
+        flight::MpcReference model = mpc_.reference();
+        model.p_W += frame_shift_W_;
+        mpc_.reset(model);
+      }
+      hold_W_ += frame_shift_W_;
+      takeoff_W_ += frame_shift_W_;
+      held_z_m_ += frame_shift_W_.z();
+      if (frame_shift_W_.norm() > largest_shift_m_) {
+        largest_shift_m_ = frame_shift_W_.norm();
+        largest_shift_t_s_ = sensors.t_s;
+      }
+    }
+  }
   gyro_B_ = sensors.imu.gyro_B;
   if (estimate_.valid)
     own_ = {estimate_.p_W, estimate_.v_W, estimate_.yaw_rad, geometry::yaw_matrix(estimate_.yaw_rad).transpose() * estimate_.R_WB};

@@ -84,6 +84,13 @@ class FlightStack {
   /// (Onboard: not yet over the landing pad, Mission::descending); false resumes it.
   void hold_descent(bool hold);
 
+  /// How far the odometry frame W moved at this tick's estimate (an estimator axis re-initialised at
+  /// a measurement outside its gate, e.g. a GNSS jump; zero otherwise), m. The stack shifts what it
+  /// keeps in W; Onboard shifts the other stages' memories.
+  const Vec3& frame_shift_W() const { return frame_shift_W_; }
+  /// The largest such shift so far (m; 0: none) and when, s.
+  double largest_frame_shift_m() const { return largest_shift_m_; }
+  double largest_frame_shift_t_s() const { return largest_shift_t_s_; }
   FlightPhase phase() const { return phase_; }
   /// The swarm model drives the UAV (swarming or landing).
   bool swarming() const { return phase_ == FlightPhase::kSwarm || phase_ == FlightPhase::kLanding; }
@@ -121,6 +128,8 @@ class FlightStack {
   bool final_descent_ = false;       // Landing below final_descent_height_m: horizontal position held.
   Vec3 hold_W_ = Vec3::Zero();
   bool descent_held_ = false;        // hold_descent: the landing's height is held at held_z_m_.
+  Vec3 frame_shift_W_ = Vec3::Zero();
+  double largest_shift_m_ = 0.0, largest_shift_t_s_ = -1.0;
   double descent_mps_;               // The landing's descent speed (landing_speed_mps; land_now: faster).
   double held_z_m_ = 0.0;
   std::optional<double> takeoff_done_s_, landed_s_;

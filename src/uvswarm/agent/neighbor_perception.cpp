@@ -122,6 +122,12 @@ const NeighborList& NeighborPerception::list(const NeighborListInput& in) {
   return list_;
 }
 
+void NeighborPerception::shift(const Vec3& shift_W) {
+  filter_.shift(shift_W);
+  tracker_.shift(shift_W);
+  for (Grounded& g : grounded_) g.p_W += shift_W;
+}
+
 std::vector<NeighborPerception::Grounded>::iterator NeighborPerception::grounded(int id) {
   return std::find_if(grounded_.begin(), grounded_.end(), [&](const Grounded& g) { return g.id == id; });
 }

@@ -90,6 +90,8 @@ class NeighborPerception {
 
   /// Folds this tick's detections (or camera frames) into the tracks; drops stale tracks.
   void update(const NeighborInput& in);
+  /// The odometry frame moved by shift_W: the tracks and the remembered landed neighbors move with it.
+  void shift(const Vec3& shift_W);
   /// The model's neighbor list now (kept as last_list()).
   const NeighborList& list(const NeighborListInput& in);
   /// The tracked neighbors' positions predicted to t_s (coasting as above; direct-localization tracks

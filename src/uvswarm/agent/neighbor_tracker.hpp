@@ -37,6 +37,10 @@ class NeighborTracker {
 
   /// Drops tracks not updated since now_s - timeout.
   void prune(double now_s);
+  /// The frame W moved by shift_W: every track moves with it.
+  void shift(const Vec3& shift_W) {
+    for (Track& t : tracks_) t.p_W += shift_W;
+  }
 
   /// Current tracks; positions are as of each track's t_s (predict with v_W to a later time).
   const std::vector<Track>& tracks() const { return tracks_; }

@@ -33,7 +33,14 @@ void Onboard::set_goals(std::vector<Vec3> goals_W) {
 const Command& Onboard::step(const SensorFrame& frame) {
   const double t_s = frame.t_s;
   // 1. Own state: the sample, or at the full flight level the estimator's output.
-  const OwnState& own = own_state_.push(t_s, flight_ ? flight_->estimate(frame.flight) : frame.own);
+  const OwnState& sample = flight_ ? flight_->estimate(frame.flight) : frame.own;
+  if (flight_ && flight_->frame_shift_W() != Vec3::Zero()) {
+    // The estimator re-initialised (a GNSS jump): W moved, and what every stage keeps in it too.
+    own_state_.shift(flight_->frame_shift_W());
+    neighbors_.shift(flight_->frame_shift_W());
+    model_.shift(flight_->frame_shift_W());
+  }
+  const OwnState& own = own_state_.push(t_s, sample);
   // 2. Neighbor perception: this tick's detections into the tracks.
   neighbors_.update({.frame = frame, .own = own_state_, .swarming = flight_ && flight_->swarming()});
   // 3. Obstacle perception: this tick's circles and lines (a scan: without our neighbors' returns).

@@ -34,4 +34,8 @@ const OwnState& OwnStateStage::own_at(double t_s) const {
   return states_[best];
 }
 
+void OwnStateStage::shift(const Vec3& shift_W) {
+  for (OwnState& s : states_) s.p_W += shift_W;
+}
+
 }  // namespace uvswarm::agent

@@ -22,6 +22,8 @@ class OwnStateStage {
 
   /// Input: the own state at t_s (non-decreasing over calls). Output: that state, kept as own().
   const OwnState& push(double t_s, const OwnState& own);
+  /// The odometry frame moved by shift_W (FlightStack::frame_shift_W): the states kept move with it.
+  void shift(const Vec3& shift_W);
   /// This tick's own state.
   const OwnState& own() const { return own_; }
   /// The newest kept state not after t_s; the oldest kept if all are after it. Precondition: a push.

@@ -50,6 +50,8 @@ class SwarmModelStage {
   /// Runs the model (output: forces, velocity v_i and r_d, in H; kept in trace()); schedules the next step.
   const swarm::StepOutput& run(const SwarmModelInput& in);
 
+  /// The odometry frame moved by shift_W: the stall watch's start point moves with it.
+  void shift(const Vec3& shift_W) { circulation_stall_.since_p_m += shift_W; }
   const swarm::ModelParams& params() const { return params_; }
   /// The model while landing: separation alone within the pair spacing (above).
   const swarm::ModelParams& landing_params() const { return landing_params_; }

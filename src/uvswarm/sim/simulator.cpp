@@ -51,6 +51,8 @@ AgentStatus status_of(const agent::Onboard& a) {
     s.landed_s = st->landed_s();
     s.landing = st->landing() || st->landed_s().has_value();
     s.mpc = st->mpc_stats();
+    s.frame_jump_m = st->largest_frame_shift_m();
+    s.frame_jump_t_s = st->largest_frame_shift_t_s();
   }
   s.avoidance_manoeuvres = a.avoidance_manoeuvres();
   s.lidar = a.lidar_counts();
@@ -444,6 +446,11 @@ RunSummary Simulator::run(RunObserver* obs) {
       std::snprintf(t, sizeof t, "%.1f", state_.t_s);
       w.why = std::string(st.landed_s ? "landed" : "flying") + " at the end of the run (" + t + " s), goal " +
               std::to_string(goals_reached_[i] + 1) + " of " + std::to_string(goals) + " not reached";
+      if (st.frame_jump_m > 0.0) {  // The goals lie in a GNSS frame that jumped: they moved that much.
+        char j[64];
+        std::snprintf(j, sizeof j, " after its position jumped %.1f m at %.1f s", st.frame_jump_m, st.frame_jump_t_s);
+        w.why += j;
+      }
     }
     summary_.agents_why.push_back(std::move(w));
   }

@@ -117,6 +117,8 @@ struct AgentStatus {
   agent::LidarCounts lidar;               ///< The laser extraction's counts.
   agent::Failsafe failsafe = agent::Failsafe::kNone;  ///< The self-check's failsafe (health_monitor.hpp),
   double failsafe_t_s = -1.0;             ///< and when it started, s.
+  double frame_jump_m = 0.0;              ///< Full flight: the largest jump of the odometry frame (FlightStack::frame_shift_W), m,
+  double frame_jump_t_s = -1.0;           ///< and when, s.
 };
 /// The status of an in-process agent.
 AgentStatus status_of(const agent::Onboard& a);

@@ -59,6 +59,10 @@ class NeighborFilter {
 
   /// Drops tracks whose last fix is older than now - timeout.
   void prune(double now_s);
+  /// The frame W moved by shift_W: every track moves with it.
+  void shift(const Vec3& shift_W) {
+    for (NeighborTrack& t : tracks_) t.p_W += shift_W;
+  }
 
   /// All tracks (confirmed or not); use is_confirmed() to filter.
   const std::vector<NeighborTrack>& tracks() const { return tracks_; }

@@ -25,3 +25,5 @@ int64 lidar_circles
 int64 lidar_lines
 uint8 failsafe
 float64 failsafe_t_s
+float64 frame_jump_m
+float64 frame_jump_t_s
