@@ -259,8 +259,8 @@ inline void from_msg(const SilCommand& m, agent::Command& c, sim::AgentStatus& s
   st.mpc.softened = s.mpc_softened;
   st.avoidance_manoeuvres = s.avoidance_manoeuvres;
   st.lidar = {s.lidar_scans, s.lidar_garbage_scans, s.lidar_invalid_returns, s.lidar_neighbor_groups, s.lidar_circles, s.lidar_lines};
-  st.failsafe = s.failsafe <= static_cast<std::uint8_t>(agent::Failsafe::kPositionLost) ? static_cast<agent::Failsafe>(s.failsafe)
-                                                                                        : agent::Failsafe::kNone;
+  st.failsafe = s.failsafe <= static_cast<std::uint8_t>(agent::Failsafe::kCamerasLost) ? static_cast<agent::Failsafe>(s.failsafe)
+                                                                                       : agent::Failsafe::kNone;
   st.failsafe_t_s = s.failsafe_t_s;
   st.frame_jump_m = s.frame_jump_m;
   st.frame_jump_t_s = s.frame_jump_t_s;

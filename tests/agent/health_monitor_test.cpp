@@ -81,6 +81,38 @@ TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange
   EXPECT_EQ(neighbor.failsafe(), Failsafe::kNone);
 }
 
+TEST(HealthMonitor, TheCamerasAreLostWhenACrowdGoesUnfixedAtOnce) {
+  SensorFrame f;
+  auto tick = [&](HealthMonitor& h, double t, int fixed) {
+    f.t_s = t;
+    h.update({.frame = f, .neighbors_fixed = fixed});
+  };
+  // Three neighbors, then none from one tick to the next, for 0.5 s.
+  HealthMonitor blind(params());
+  tick(blind, 0.0, 3);
+  tick(blind, 0.01, 0);
+  tick(blind, 0.5, 0);
+  EXPECT_EQ(blind.failsafe(), Failsafe::kNone) << "0.49 s";
+  tick(blind, 0.51, 0);
+  EXPECT_EQ(blind.failsafe(), Failsafe::kCamerasLost);
+  // They leave the view one by one: no fault.
+  HealthMonitor leaving(params());
+  tick(leaving, 0.0, 3);
+  tick(leaving, 0.5, 2);
+  tick(leaving, 1.0, 1);
+  for (double t = 1.5; t < 5.0; t += 0.01) tick(leaving, t, 0);
+  EXPECT_EQ(leaving.failsafe(), Failsafe::kNone);
+  // A crowd unfixed for less than 0.5 s (a trunk across them): no fault.
+  HealthMonitor hidden(params());
+  tick(hidden, 0.0, 2);
+  tick(hidden, 0.01, 0);
+  tick(hidden, 0.4, 0);
+  tick(hidden, 0.41, 1);
+  tick(hidden, 2.0, 1);
+  EXPECT_EQ(hidden.failsafe(), Failsafe::kNone);
+  EXPECT_EQ(to_string(Failsafe::kCamerasLost), "cameras lost");
+}
+
 TEST(HealthMonitor, ThePositionIsLostOnceDeadReckoningCanDriftPastTheBound) {
   // At the last fix the estimate's velocity std is 0.2 m/s and its accelerometer-bias std 0.02 m/s²:
   // 0.2 t + 0.01 t² reaches 1 m at t = 4.14 s.

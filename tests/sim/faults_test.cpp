@@ -267,6 +267,24 @@ TEST(FaultsReaction, ALostPositionLandsEveryUavAndTheSummarySaysWhy) {
   expect_every_uav_landed_after(path, {"faults.gnss_outage.start=8"}, "position lost", 8.0, 5.0);
 }
 
+TEST(FaultsReaction, DarkCamerasLandEveryUavThatSeesItsNeighborsGo) {
+  // Three UAVs (each sees two neighbors), every camera dark from 8 s.
+  ScratchDir dir;
+  const std::string path = dir.write("s.yaml", kReaction);
+  const Scenario s = load_scenario(path, {"swarm.count=3", "swarm.start.positions=[[0, 0, 3], [0, 4, 3], [-3, 2, 3]]",
+                                          "faults.camera_dark.start=8"});
+  Simulator sim(s, 1);
+  const RunSummary r = sim.run();
+  EXPECT_EQ(r.collisions_uav_uav, 0);
+  EXPECT_EQ(r.flight.landed, 3);
+  ASSERT_EQ(r.agents_why.size(), 3u);
+  for (const auto& w : r.agents_why) {
+    EXPECT_EQ(w.failsafe, "cameras lost") << w.why;
+    EXPECT_GE(w.failsafe_t_s, 8.5);
+    EXPECT_LE(w.failsafe_t_s, 9.0);
+  }
+}
+
 TEST(FaultsReaction, AGnssJumpMovesTheOdometryFrameNotTheUavs) {
   // 5 m along x at 8 s: the estimator gates it for 1 s, then re-initialises; the MPC's model and every
   // stage's memory move with the frame, so the bodies fly on (without that they lurched at 5 m/s).

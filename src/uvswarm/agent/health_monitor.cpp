@@ -13,6 +13,7 @@ std::string to_string(Failsafe f) {
     case Failsafe::kNone: return "none";
     case Failsafe::kLaserLost: return "laser lost";
     case Failsafe::kPositionLost: return "position lost";
+    case Failsafe::kCamerasLost: return "cameras lost";
   }
   return "?";
 }
@@ -51,6 +52,13 @@ void HealthMonitor::update(const HealthInput& in) {
     } else if (any_return) {
       obstacle_t_s_.reset();  // What we see now may all leave the plane.
     }
+  }
+  if (in.neighbors_fixed) {
+    const int n = *in.neighbors_fixed;
+    if (n == 0 && neighbors_fixed_ >= kCrowd) crowd_lost_t_s_ = frame.t_s;
+    if (n > 0) crowd_lost_t_s_.reset();
+    if (crowd_lost_t_s_ && frame.t_s - *crowd_lost_t_s_ + 1e-9 >= kCamerasLostAfter_s) fail(Failsafe::kCamerasLost, frame.t_s);
+    neighbors_fixed_ = n;
   }
   if (in.estimator) {
     const flight::EstimatorState& e = *in.estimator;

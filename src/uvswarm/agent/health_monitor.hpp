@@ -12,6 +12,10 @@
 //    tracks missed, which leave the plane when the heights change (measured: faultless paper runs
 //    lost single circles so, docs/faults.md). An empty scan in open space is no fault: a laser that
 //    goes dark there is found only once it should have shown an obstacle.
+//  - the UV cameras are lost when `kCrowd` or more neighbors, each fixed within the last
+//    `kFreshFix_s` (three fix periods), all go unfixed at once and stay so for `kCamerasLostAfter_s`:
+//    neighbors leave the view one by one (out of the field of view, behind a trunk), not together
+//    within one fix period; blind cameras lose them all at the same instant.
 //  - the position is lost once dead reckoning since the last GNSS fix can be off by more than
 //    `position_lost_m`: the drift bound sigma_v t + sigma_b t^2 / 2, with the estimator's own
 //    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
@@ -25,8 +29,8 @@
 
 namespace uvswarm::agent {
 
-enum class Failsafe { kNone, kLaserLost, kPositionLost };
-std::string to_string(Failsafe f);  ///< "none", "laser lost", "position lost" (the summary's words).
+enum class Failsafe { kNone, kLaserLost, kPositionLost, kCamerasLost };
+std::string to_string(Failsafe f);  ///< "none", "laser lost", "position lost", "cameras lost" (the summary's words).
 
 struct HealthParams {
   int laser_bad_scans = 3;          ///< Scans in a row that lose the laser (>= 1).
@@ -43,12 +47,17 @@ struct HealthInput {
   std::optional<double> nearest_obstacle_m = std::nullopt;
   int circles = 0;
   int lines = 0;
+  /// UVDAR: the confirmed neighbor tracks fixed within the last kFreshFix_s (none: no UVDAR).
+  std::optional<int> neighbors_fixed = std::nullopt;
   const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).
 };
 
 class HealthMonitor {
  public:
   static constexpr int kForestCircles = 3;
+  static constexpr int kCrowd = 2;
+  static constexpr double kFreshFix_s = 0.3;
+  static constexpr double kCamerasLostAfter_s = 0.5;
   explicit HealthMonitor(const HealthParams& params);
   void update(const HealthInput& in);
   /// The first failure found (kNone: none yet) and when, s.
@@ -63,6 +72,8 @@ class HealthMonitor {
   int bad_scans_ = 0;
   std::optional<double> obstacle_t_s_;  // The last scan with an obstacle, s,
   double obstacle_m_ = 0.0;             // and its nearest, m.
+  int neighbors_fixed_ = 0;            // Last tick's neighbors_fixed,
+  std::optional<double> crowd_lost_t_s_;  // and when a crowd of them went unfixed at once, s.
   std::optional<double> gnss_t_s_;     // The last GNSS fix, s,
   double sigma_v_mps_ = 0.0;           // and the estimate's velocity std then (worse lateral axis),
   double sigma_b_mps2_ = 0.0;          // and accelerometer-bias std.

@@ -47,9 +47,9 @@ const Command& Onboard::step(const SensorFrame& frame) {
   if (obstacles_.extracts(frame)) neighbors_.predict_H(frame.scan.t_s, own, scan_neighbors_H_);
   obstacles_.update({.frame = frame, .own = own, .neighbors_H = scan_neighbors_H_});
   // The self-check. At the full flight level a failure lands the UAV where it is (health_monitor.hpp):
-  // without the laser straight down (a sideways move would be blind to the obstacles); without a
-  // position by the landing model, no pad (the relative senses still keep it apart; a held position
-  // would drift with the dead reckoning, blind to the neighbors).
+  // without the laser or the cameras straight down (a sideways move would be blind to the obstacles
+  // or the neighbors); without a position by the landing model, no pad (the relative senses still keep
+  // it apart; a held position would drift with the dead reckoning, blind to the neighbors).
   std::optional<double> nearest_obstacle_m;
   if (frame.scan.fresh) {
     for (const ObstacleCircle& c : obstacles_.circles())
@@ -57,13 +57,20 @@ const Command& Onboard::step(const SensorFrame& frame) {
     for (const ObstacleLine& l : obstacles_.lines())
       nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), l.p_nearest_H.head<2>().norm());
   }
+  std::optional<int> neighbors_fixed;
+  if (neighbors_.uvdar_pipeline()) {
+    neighbors_fixed = 0;
+    for (const uvdar::NeighborTrack& tr : neighbors_.uvdar_filter().tracks())
+      if (neighbors_.uvdar_filter().is_confirmed(tr) && t_s - tr.t_s <= HealthMonitor::kFreshFix_s) ++*neighbors_fixed;
+  }
   health_.update({.frame = frame, .nearest_obstacle_m = nearest_obstacle_m,
                   .circles = static_cast<int>(obstacles_.circles().size()),
                   .lines = static_cast<int>(obstacles_.lines().size()),
+                  .neighbors_fixed = neighbors_fixed,
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
     mission_.land_here();
-    flight_->land_now(t_s, /*hold_position=*/health_.failsafe() == Failsafe::kLaserLost);
+    flight_->land_now(t_s, /*hold_position=*/health_.failsafe() != Failsafe::kPositionLost);
   }
   // (The opt-in supervisor: the radio's messages, our broadcast, the manoeuvre.)
   if (supervisor_) supervisor_->update({.t_s = t_s, .radio = frame.radio, .flight = flight_.get()});
