@@ -58,6 +58,20 @@ inline std::vector<Row> read_csv(const fs::path& path) {
   return rows;
 }
 
+/// The cells of one CSV line (RFC 4180: a quoted cell may hold commas, "" is a quote).
+inline std::vector<std::string> csv_cells(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
+    else if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+
 inline std::string quote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q.append(c == '\'' ? std::string("'\\''") : std::string(1, c));

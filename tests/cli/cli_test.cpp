@@ -29,6 +29,7 @@ const std::string kSourceDir = UVSWARM_SOURCE_DIR;
 const std::string kOpen4 = kSourceDir + "/scenarios/open_4.yaml";
 const std::string kForest9 = kSourceDir + "/scenarios/forest_9.yaml";
 
+using test_support::csv_cells;
 using test_support::lines_of;
 using test_support::quote;
 using test_support::read_file;
@@ -310,9 +311,8 @@ TEST(Cli, SweepWritesOneRowPerRunWithTheGridKeysFirst) {
   EXPECT_EQ(rows[2].rfind("0,2,", 0), 0u) << rows[2];
   EXPECT_EQ(rows[3].rfind("0.5,1,", 0), 0u) << rows[3];
   EXPECT_EQ(rows[4].rfind("0.5,2,", 0), 0u) << rows[4];
-  // Every row has as many cells as the header (no value holds a comma here).
-  const auto cells = [](const std::string& s) { return std::count(s.begin(), s.end(), ','); };
-  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(cells(rows[i]), cells(rows[0])) << rows[i];
+  // Every row has as many cells as the header (agents_why, a list, is one quoted cell).
+  for (std::size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(csv_cells(rows[i]).size(), csv_cells(rows[0]).size()) << rows[i];
 }
 
 TEST(Cli, SweepValidatesEveryRunBeforeRunningAny) {
@@ -341,18 +341,7 @@ TEST(Cli, ASweepCsvKeepsListFieldsInOneQuotedCell) {
                            dir);
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream f(target / "sweep.csv");
-  const auto cells = [](const std::string& line) {  // RFC 4180: quoted cells, "" for a quote.
-    std::vector<std::string> out(1);
-    bool quoted = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-      const char c = line[i];
-      if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') out.back() += '"', ++i;
-      else if (c == '"') quoted = !quoted;
-      else if (c == ',' && !quoted) out.emplace_back();
-      else out.back() += c;
-    }
-    return out;
-  };
+  const auto cells = csv_cells;
   std::string line;
   ASSERT_TRUE(std::getline(f, line));
   const auto header = cells(line);
