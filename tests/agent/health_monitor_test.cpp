@@ -7,7 +7,9 @@
 
 #include <cmath>
 #include <limits>
+#include <initializer_list>
 #include <optional>
+#include <vector>
 
 namespace uvswarm::agent {
 namespace {
@@ -28,9 +30,27 @@ SensorFrame scan_frame(double t_s, float value, float first) {
 
 HealthParams params() { return {.laser_bad_scans = 3, .max_speed_mps = 2.0, .position_lost_m = 1.0}; }
 
+// n trunks of radius 0.2 m, the nearest surface `nearest_m` away.
+std::vector<ObstacleCircle> trunks(int n, double nearest_m) {
+  std::vector<ObstacleCircle> c;
+  for (int k = 0; k < n; ++k) c.push_back({Vec3(nearest_m + 0.2 + k, 0.5 * k, 0), 0.2});
+  return c;
+}
+const std::vector<ObstacleLine> kWall3m = {{Vec3(-1, 0, 0), Vec3(3, 0, 0)}};
+
+// A scan at t = 0 with these obstacles extracted from it, then empty scans (all +inf) at `empty_t_s`:
+// the failsafe after them.
+Failsafe after_empty_scans(const std::vector<ObstacleCircle>& circles, const std::vector<ObstacleLine>& lines,
+                           std::initializer_list<double> empty_t_s, float first_m = 3.2f) {
+  HealthMonitor h(params());
+  h.update({.frame = scan_frame(0.0, kInf, first_m), .circles = circles, .lines = lines});
+  for (double t : empty_t_s) h.update({.frame = scan_frame(t, kInf, kInf)});
+  return h.failsafe();
+}
+
 TEST(HealthMonitor, ScansOfNothingButNaNLoseTheLaserAfterThreeInARow) {
   HealthMonitor h(params());
-  h.update({.frame = scan_frame(0.0, kInf, 3.0f), .nearest_obstacle_m = 2.7});
+  h.update({.frame = scan_frame(0.0, kInf, 3.0f), .circles = trunks(1, 2.7)});
   h.update({.frame = scan_frame(0.1, kNaN, kNaN)});
   h.update({.frame = scan_frame(0.2, kNaN, kNaN)});
   EXPECT_EQ(h.failsafe(), Failsafe::kNone) << "two";
@@ -39,7 +59,7 @@ TEST(HealthMonitor, ScansOfNothingButNaNLoseTheLaserAfterThreeInARow) {
   for (double t : {0.4, 0.5, 0.6}) h.update({.frame = scan_frame(t, kNaN, kNaN)});
   EXPECT_EQ(h.failsafe(), Failsafe::kLaserLost);
   EXPECT_DOUBLE_EQ(h.failsafe_t_s(), 0.6);
-  h.update({.frame = scan_frame(0.7, kInf, 3.0f), .nearest_obstacle_m = 2.7});
+  h.update({.frame = scan_frame(0.7, kInf, 3.0f), .circles = trunks(1, 2.7)});
   EXPECT_EQ(h.failsafe(), Failsafe::kLaserLost) << "latched";
 }
 
@@ -49,31 +69,20 @@ TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange
   for (int k = 0; k < 50; ++k) open.update({.frame = scan_frame(0.1 * k, kInf, kInf)});
   EXPECT_EQ(open.failsafe(), Failsafe::kNone);
   // Trunks (three circles), the nearest 3 m away, then nothing: it cannot be 14 m away 0.3 s later.
-  HealthMonitor forest(params());
-  forest.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 3});
-  for (double t : {0.1, 0.2, 0.3}) forest.update({.frame = scan_frame(t, kInf, kInf)});
-  EXPECT_EQ(forest.failsafe(), Failsafe::kLaserLost);
+  EXPECT_EQ(after_empty_scans(trunks(3, 3.0), {}, {0.1, 0.2, 0.3}), Failsafe::kLaserLost);
   // A wall's face likewise.
-  HealthMonitor wall(params());
-  wall.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .lines = 1});
-  for (double t : {0.1, 0.2, 0.3}) wall.update({.frame = scan_frame(t, kInf, kInf)});
-  EXPECT_EQ(wall.failsafe(), Failsafe::kLaserLost);
+  EXPECT_EQ(after_empty_scans({}, kWall3m, {0.1, 0.2, 0.3}), Failsafe::kLaserLost);
   // One or two circles may be neighbors the tracks missed, which leave the plane: no fault.
-  HealthMonitor two(params());
-  two.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 2});
-  for (double t : {0.1, 0.2, 0.3}) two.update({.frame = scan_frame(t, kInf, kInf)});
-  EXPECT_EQ(two.failsafe(), Failsafe::kNone);
+  EXPECT_EQ(after_empty_scans(trunks(2, 3.0), {}, {0.1, 0.2, 0.3}), Failsafe::kNone);
   // The trunks seen, then a scan of just two: the memory is of what may leave the plane.
   HealthMonitor thinned(params());
-  thinned.update({.frame = scan_frame(0.0, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 3});
-  thinned.update({.frame = scan_frame(0.05, kInf, 3.2f), .nearest_obstacle_m = 3.0, .circles = 2});
+  thinned.update({.frame = scan_frame(0.0, kInf, 3.2f), .circles = trunks(3, 3.0)});
+  const auto two = trunks(2, 3.0);
+  thinned.update({.frame = scan_frame(0.05, kInf, 3.2f), .circles = two});
   for (double t : {0.1, 0.2, 0.3}) thinned.update({.frame = scan_frame(t, kInf, kInf)});
   EXPECT_EQ(thinned.failsafe(), Failsafe::kNone);
   // Trunks 13 m away may have left the range (13 + 2 * 2 m/s * 0.3 s > 14 m) by the third empty scan.
-  HealthMonitor far(params());
-  far.update({.frame = scan_frame(0.0, kInf, 13.2f), .nearest_obstacle_m = 13.0, .circles = 3});
-  for (double t : {0.1, 0.2, 0.3, 0.4, 0.5}) far.update({.frame = scan_frame(t, kInf, kInf)});
-  EXPECT_EQ(far.failsafe(), Failsafe::kNone);
+  EXPECT_EQ(after_empty_scans(trunks(3, 13.0), {}, {0.1, 0.2, 0.3, 0.4, 0.5}, 13.2f), Failsafe::kNone);
   // A return but no obstacle (a neighbor's, dropped by the extraction): no fault.
   HealthMonitor neighbor(params());
   neighbor.update({.frame = scan_frame(0.0, kInf, 3.2f)});

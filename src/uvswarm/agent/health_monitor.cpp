@@ -46,9 +46,12 @@ void HealthMonitor::update(const HealthInput& in) {
     } else {
       bad_scans_ = 0;
     }
-    if (any_return && in.nearest_obstacle_m && (in.lines > 0 || in.circles >= kForestCircles)) {
+    if (any_return && (!in.lines.empty() || static_cast<int>(in.circles.size()) >= kForestCircles)) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const ObstacleCircle& c : in.circles) nearest = std::min(nearest, c.c_H.head<2>().norm() - c.radius_m);
+      for (const ObstacleLine& l : in.lines) nearest = std::min(nearest, l.p_nearest_H.head<2>().norm());
       obstacle_t_s_ = s.t_s;
-      obstacle_m_ = *in.nearest_obstacle_m;
+      obstacle_m_ = nearest;
     } else if (any_return) {
       obstacle_t_s_.reset();  // What we see now may all leave the plane.
     }

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string>
 
 #include "uvswarm/agent/sensor_frame.hpp"
@@ -42,11 +43,9 @@ struct HealthParams {
 
 struct HealthInput {
   const SensorFrame& frame;                            ///< This tick's samples (laser, GNSS).
-  /// With a fresh scan, what ObstaclePerception extracted from it: the nearest obstacle, m (none:
-  /// none), and how many circles and lines.
-  std::optional<double> nearest_obstacle_m = std::nullopt;
-  int circles = 0;
-  int lines = 0;
+  /// With a fresh scan, what ObstaclePerception extracted from it (in H).
+  std::span<const ObstacleCircle> circles = {};
+  std::span<const ObstacleLine> lines = {};
   /// UVDAR: the confirmed neighbor tracks fixed within the last kFreshFix_s (none: no UVDAR).
   std::optional<int> neighbors_fixed = std::nullopt;
   const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).

@@ -1,15 +1,9 @@
 #include "uvswarm/agent/onboard.hpp"
 
-#include <algorithm>
-#include <limits>
 #include <optional>
 #include <utility>
 
 namespace uvswarm::agent {
-
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-}  // namespace
 
 Onboard::Onboard(AgentConfig config)
     : config_(std::move(config)),
@@ -50,22 +44,13 @@ const Command& Onboard::step(const SensorFrame& frame) {
   // without the laser or the cameras straight down (a sideways move would be blind to the obstacles
   // or the neighbors); without a position by the landing model, no pad (the relative senses still keep
   // it apart; a held position would drift with the dead reckoning, blind to the neighbors).
-  std::optional<double> nearest_obstacle_m;
-  if (frame.scan.fresh) {
-    for (const ObstacleCircle& c : obstacles_.circles())
-      nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), c.c_H.head<2>().norm() - c.radius_m);
-    for (const ObstacleLine& l : obstacles_.lines())
-      nearest_obstacle_m = std::min(nearest_obstacle_m.value_or(kInf), l.p_nearest_H.head<2>().norm());
-  }
   std::optional<int> neighbors_fixed;
   if (neighbors_.uvdar_pipeline()) {
     neighbors_fixed = 0;
     for (const uvdar::NeighborTrack& tr : neighbors_.uvdar_filter().tracks())
       if (neighbors_.uvdar_filter().is_confirmed(tr) && t_s - tr.t_s <= HealthMonitor::kFreshFix_s) ++*neighbors_fixed;
   }
-  health_.update({.frame = frame, .nearest_obstacle_m = nearest_obstacle_m,
-                  .circles = static_cast<int>(obstacles_.circles().size()),
-                  .lines = static_cast<int>(obstacles_.lines().size()),
+  health_.update({.frame = frame, .circles = obstacles_.circles(), .lines = obstacles_.lines(),
                   .neighbors_fixed = neighbors_fixed,
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
