@@ -262,6 +262,35 @@ TEST(ScenarioErrors, GoalAndGoalsAreExclusive) {
             path + ":6:9: set either 'swarm.goal' or 'swarm.goals', not both");
 }
 
+TEST(Scenario, LapsFlyTheGoalsAgainAndKeepOneForestClearingPerGoal) {
+  ScratchDir dir;
+  const std::string base =
+      "name: t\nduration: 5\n"
+      "world:\n  forest: {min: [-20, -20], max: [20, 20], density: 0.05, min_spacing: 3}\n"
+      "swarm:\n  count: 2\n  start: {center: [0, 0, 5], radii: [2, 2, 0], min_spacing: 2.0}\n"
+      "  goals: [[10, 0, 5], [10, 10, 5]]\n";
+  const Scenario once = load_scenario(dir.write("a.yaml", base), {});
+  const Scenario looped = load_scenario(dir.write("b.yaml", base + "  laps: 3\n"), {});
+  ASSERT_EQ(looped.swarm.goals_W.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(looped.swarm.goals_W[i], once.swarm.goals_W[i % 2]) << i;
+  // The same places keep the same trunks out: the laps change the mission, not the forest.
+  ASSERT_EQ(looped.world.cylinders.size(), once.world.cylinders.size());
+  for (std::size_t i = 0; i < once.world.cylinders.size(); ++i)
+    EXPECT_EQ(looped.world.cylinders[i].center_W, once.world.cylinders[i].center_W) << i;
+}
+
+TEST(ScenarioErrors, LapsNeedGoalsAndABoundedSequence) {
+  ScratchDir dir;
+  const std::string no_goals = "name: t\nduration: 5\nswarm:\n  count: 1\n  laps: 2\n";
+  const std::string p1 = dir.write("a.yaml", no_goals);
+  EXPECT_EQ(error_of([&] { load_scenario(p1, {}); }),
+            p1 + ":5:9: 'swarm.laps' repeats the goals: set 'swarm.goals' too");
+  const std::string p2 = dir.write("b.yaml", "name: t\nduration: 5\nswarm:\n  goals: [[1, 0, 5], [2, 0, 5]]\n");
+  EXPECT_EQ(error_of([&] { load_scenario(p2, {"swarm.laps=10001"}); }).rfind("--set swarm.laps=10001: ", 0), 0u);
+  EXPECT_EQ(error_of([&] { load_scenario(p2, {"swarm.laps=6000"}); }),
+            "--set swarm.laps=6000: 'swarm.laps' x 2 goals is over 10000 goals");
+}
+
 TEST(ScenarioErrors, UnknownFidelityNameListsTheChoices) {
   ScratchDir dir;
   const std::string path = dir.write("s.yaml", kMinimal + "perception:\n  neighbors: {model: perfect}\n");
@@ -396,6 +425,20 @@ TEST(ScenarioErrors, ForestAskingForTooManyTrunks) {
                                      "  forest: {min: [-1e6, -1e6], max: [1e6, 1e6], density: 1}\n");
   EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
             path + ":3:57: 'world.forest' asks for 4000000000000 trunks (density x area); at most 1000000");
+}
+
+// Groemer's bound: 10 m x 10 m at 3 m spacing holds at most 2*100/(sqrt(3)*9) + 20/3 + 1 = 20.5 centres.
+TEST(ScenarioErrors, ForestDenserThanItsSpacingCanHold) {
+  ScratchDir dir;
+  const std::string forest = "name: t\nworld:\n  forest: {min: [0, 0], max: [10, 10], min_spacing: 3, density: ";
+  const std::string swarm = "swarm: {count: 1}\n";
+  const std::string path = dir.write("s.yaml", forest + "0.21}\n" + swarm);
+  EXPECT_EQ(error_of([&] { load_scenario(path, {}); }),
+            path + ":3:65: 'world.forest' asks for 21 trunks (density x area), but at min_spacing 3.000000 m the "
+                   "region holds at most 20");
+  const Scenario s = load_scenario(dir.write("t.yaml", forest + "0.2}\n" + swarm), {});
+  EXPECT_EQ(s.forest_requested, 20) << "at the bound: loads, and places what the darts find room for";
+  EXPECT_LE(s.world.cylinders.size(), 20u);
 }
 
 // The darts are checked against the UAVs of the neighbouring cells only: in a crowded region (60

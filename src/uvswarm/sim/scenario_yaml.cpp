@@ -76,6 +76,15 @@ void read_world(MapReader& r, Scenario& s, std::optional<world::ForestSpec>& for
     spec.radius_min_m = f->number("radius_min", spec.radius_min_m, 0.0, kInf, kExclusive);
     spec.radius_max_m = f->number("radius_max", spec.radius_max_m, spec.radius_min_m, kInf);
     spec.min_spacing_m = f->number("min_spacing", spec.min_spacing_m, 2.0 * spec.radius_max_m, kInf, kExclusive);
+    // Trunk centres at least d apart in an a x b rectangle: at most 2ab/(sqrt(3) d^2) + (a+b)/d + 1
+    // (Groemer's bound for a convex region). A request above it can never be met.
+    const geometry::Vec2 ab = spec.max_W - spec.min_W;
+    const double d = spec.min_spacing_m;
+    const double fit = 2.0 * ab.prod() / (std::sqrt(3.0) * d * d) + ab.sum() / d + 1.0;
+    if (trunks > fit)
+      f->fail("density", "'world.forest' asks for " + std::to_string(std::lround(trunks)) +
+                             " trunks (density x area), but at min_spacing " + std::to_string(d) +
+                             " m the region holds at most " + std::to_string(static_cast<long>(fit)));
     spec.height_m = f->number("height", spec.height_m, 0.0, kInf, kExclusive);
     keep_out_margin = f->number("keep_out", 2.0, 0.0, kInf);
     clear_goals = f->boolean("clear_goals", false);
@@ -175,6 +184,13 @@ void read_swarm(MapReader& r, Scenario& s) {
   if (r.has("goal") && r.has("goals")) r.fail("goal", "set either 'swarm.goal' or 'swarm.goals', not both");
   if (r.has("goal")) sw.goals_W.push_back(r.vec3("goal", {0, 0, 0}));
   else sw.goals_W = r.vec3_list("goals");
+  // A loop: the sequence flown `laps` times, its last goal leading back to its first.
+  const int laps = r.integer("laps", 1, 1, 10000);
+  if (laps > 1 && sw.goals_W.empty()) r.fail("laps", "'swarm.laps' repeats the goals: set 'swarm.goals' too");
+  if (laps > 1 && sw.goals_W.size() * static_cast<std::size_t>(laps) > 10000)
+    r.fail("laps", "'swarm.laps' x " + std::to_string(sw.goals_W.size()) + " goals is over 10000 goals");
+  const std::vector<geometry::Vec3> lap = sw.goals_W;
+  for (int i = 1; i < laps; ++i) sw.goals_W.insert(sw.goals_W.end(), lap.begin(), lap.end());
   sw.goal_radius_m = r.number("goal_radius", 0.0, 0.0, kInf);
   // The onboard software's keys of this section, into their stages (the rest: resolve_agent_config).
   agent::AgentConfig& ag = sw.agent;
@@ -649,7 +665,12 @@ Scenario load_scenario(const YAML::Node& root, std::shared_ptr<const world::Yaml
     for (const Vec3& p : st.positions_W) forest->keep_out.push_back({p.head<2>(), keep_out_margin});
     // clear_goals: the goal's disc is sized to hold the swarm at its spacing; trunks would take that room.
     const double goal_keep_out = clear_goals ? std::max(keep_out_margin, s.swarm.goal_radius_m) : keep_out_margin;
-    for (const Vec3& g : s.swarm.goals_W) forest->keep_out.push_back({g.head<2>(), goal_keep_out});
+    std::vector<Vec3> kept;  // once per place: the laps of a loop repeat their goals
+    for (const Vec3& g : s.swarm.goals_W) {
+      if (std::find(kept.begin(), kept.end(), g) != kept.end()) continue;
+      kept.push_back(g);
+      forest->keep_out.push_back({g.head<2>(), goal_keep_out});
+    }
     const world::Forest f = world::generate_forest(*forest, forest_seed.value_or(s.seed));
     s.forest_requested = f.requested;
     s.world.cylinders.insert(s.world.cylinders.end(), f.trunks.begin(), f.trunks.end());
