@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <sched.h>
+#include <unistd.h>
 
 #include <csignal>
 
@@ -97,6 +98,37 @@ class ProgressObserver : public sim::RunObserver {
   std::chrono::steady_clock::time_point start_;
 };
 
+// The process's resident memory (/proc/self/statm), MiB; NaN where it cannot be read.
+double resident_MiB() {
+  std::ifstream f("/proc/self/statm");
+  long size_pages = 0, resident_pages = 0;
+  f >> size_pages >> resident_pages;
+  if (!f) return std::numeric_limits<double>::quiet_NaN();
+  return static_cast<double>(resident_pages) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+// run --resources: the memory and wall time of the run every kPeriod_s of simulated time, for
+// soak runs (DIR/resources.csv). Not deterministic, unlike every other output.
+class ResourceObserver : public sim::RunObserver {
+ public:
+  static constexpr double kPeriod_s = 10.0;
+  ResourceObserver() : start_(std::chrono::steady_clock::now()) {}
+  void on_metrics(const sim::MetricsRow& r) override {
+    if (r.t_s + 1e-9 < next_t_s_) return;
+    next_t_s_ += kPeriod_s;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    char line[96];
+    std::snprintf(line, sizeof line, "%.2f,%.3f,%.3f\n", r.t_s, wall, resident_MiB());
+    csv_ += line;
+  }
+  void write(const std::string& path) const;
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  double next_t_s_ = 0.0;
+  std::string csv_ = "t_s,wall_s,rss_MiB\n";
+};
+
 nlohmann::ordered_json simulate(const sim::Scenario& s, int threads, sim::RunObserver* obs, sim::AgentLink* link = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   sim::Simulator simulator(s, threads, link);
@@ -113,6 +145,8 @@ void write_text(const std::string& path, const std::string& text) {
   f.close();
   if (!f) throw std::runtime_error(path + ": cannot write the file");
 }
+
+void ResourceObserver::write(const std::string& path) const { write_text(path, csv_); }
 
 void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
   // A number with its unit, or "none" (null: no obstacle in range, goal not reached).
@@ -142,7 +176,7 @@ void print_summary(const nlohmann::ordered_json& j, const std::string& dir) {
 
 int cmd_run(const std::string& scenario, std::string out, std::optional<std::uint64_t> seed,
             const std::vector<std::string>& sets, bool quiet, int threads, const std::string& sil, bool sil_external,
-            const std::string& rosbag) {
+            const std::string& rosbag, bool resources) {
   const sim::Scenario s = sim::load_scenario(scenario, sets, seed);
   if (!quiet)
     for (const std::string& w : s.warnings) std::fprintf(stderr, "%s: warning: %s\n", scenario.c_str(), w.c_str());
@@ -168,6 +202,8 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
     outputs.push_back(bag.get());
   }
 #endif
+  ResourceObserver resource_log;
+  if (resources) outputs.push_back(&resource_log);
   TeeObserver tee(outputs);
   ProgressBar bar(s.name, quiet);
   ProgressObserver progress(&tee, bar, s.duration_s);
@@ -209,6 +245,7 @@ int cmd_run(const std::string& scenario, std::string out, std::optional<std::uin
 #endif
   write_text(dir.path() + "/summary.json", summary.dump(2) + "\n");
   write_text(dir.path() + "/world.json", sim::world_json(s).dump(1) + "\n");
+  if (resources) resource_log.write(dir.path() + "/resources.csv");
   dir.commit();
   if (!quiet) print_summary(summary, out);
   if (!quiet && !rosbag.empty()) std::printf("rosbag:  %s   (rosbag info / rosbag play; docs/ros.md)\n", rosbag.c_str());
@@ -703,6 +740,7 @@ int main(int argc, char** argv) {
   std::string sil;  // run --sil: "ros1", or empty (in process).
   bool sil_external = false;
   std::string rosbag;  // run --rosbag FILE.bag
+  bool resources = false;  // run --resources
 
   auto* run = app.add_subcommand("run", "Run one scenario; write DIR/summary.json, metrics.csv, trajectories.csv.");
   run->add_option("scenario", scenario, "Scenario YAML file (see scenarios/ and docs/scenarios.md)")->required();
@@ -718,6 +756,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ros1"}));
   run->add_flag("--sil-external", sil_external, "With --sil: start no onboard node, wait for nodes started elsewhere "
                                                 "(roslaunch DIR/sil.launch, e.g. on other machines)");
+  run->add_flag("--resources", resources, "Also write DIR/resources.csv: the process's resident memory (RSS) and "
+                                          "wall time every 10 s of simulated time, for long runs (not deterministic)");
   run->add_option("--rosbag", rosbag, "Also record the run as a ROS 1 bag: /tf and each UAV's true and estimated "
                                       "odometry (docs/ros.md)");
 
@@ -834,7 +874,7 @@ int main(int argc, char** argv) {
         if (seeds.size() != 1) throw uvswarm::world::InputError("--seed " + seed_text + ": give one seed");
         seed = seeds.front();
       }
-      return cmd_run(scenario, out, seed, sets, quiet, threads, sil, sil_external, rosbag);
+      return cmd_run(scenario, out, seed, sets, quiet, threads, sil, sil_external, rosbag, resources);
     }
     if (*campaign) {
       const auto seeds = parse_seeds(campaign_seed);

@@ -195,6 +195,29 @@ TEST(Cli, RunWritesTheResultsAndASummaryWithEveryField) {
   EXPECT_EQ(metrics[0].rfind("t_s,", 0), 0u) << metrics[0];
 }
 
+TEST(Cli, ResourcesLogsTheMemoryEveryTenSimulatedSecondsAndChangesNothingElse) {
+  ScratchDir dir;
+  const std::string common = "run " + quote(kOpen4) + " --set duration=25 --set flight.model=kinematic"
+                             " --set perception.neighbors.model=ideal --quiet --out ";
+  const fs::path with = dir.path() / "with", without = dir.path() / "without";
+  Result r = run_cli(common + quote(with.string()) + " --resources", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = run_cli(common + quote(without.string()), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_FALSE(fs::exists(without / "resources.csv")) << "only on request";
+  const auto rows = lines_of(read_file(with / "resources.csv"));
+  ASSERT_EQ(rows.size(), 4u) << "a header, then t = 0, 10, 20 s";
+  EXPECT_EQ(rows[0], "t_s,wall_s,rss_MiB");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto cells = test_support::csv_cells(rows[i]);
+    ASSERT_EQ(cells.size(), 3u) << rows[i];
+    EXPECT_NEAR(std::stod(cells[0]), 10.0 * static_cast<double>(i - 1), 1e-6) << rows[i];
+    EXPECT_GT(std::stod(cells[2]), 1.0) << "a resident process holds more than 1 MiB: " << rows[i];
+  }
+  for (const char* f : {"trajectories.csv", "metrics.csv"})
+    EXPECT_TRUE(read_file(with / f) == read_file(without / f)) << f;
+}
+
 TEST(Cli, SeedAndFidelityOverridesReachTheSummary) {
   ScratchDir dir;
   const fs::path target = dir.path() / "results";
