@@ -26,7 +26,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 FIGURES = ["fig6_particles.png", "fig7a_narrow_passage.png", "fig7b_wall.png", "fig8a_forest9_views.png",
            "fig8bcd_forest9_distances.png", "fig9c_forest3_lattice.png", "fig9d_forest3_distances.png",
            "fig10b_open4_distances.png", "fig11_sigma.png", "fig12_uvdar_errors.png", "fig13_ground_camera.png",
-           "fig2_4_uv_frame.png", "fig_campaign.png"]
+           "fig2_4_uv_frame.png", "fig_campaign.png", "fig_soak.png"]
 
 failures = []
 
@@ -140,6 +140,11 @@ def main():
             check(len(rows) == res["campaigns"][family]["draws"], "campaign %s: draws differ from campaign.csv" % family)
             check(abs(min(float(r["min_uav_distance_m"]) for r in rows) - res["campaigns"][family]["min_m"]) < 1e-9,
                   "campaign %s: lowest minimum differs from campaign.csv" % family)
+        # The soak's memory, from its resources.csv.
+        with open(os.path.join(work, "soak_forest", "resources.csv")) as fh:
+            rss = [float(r["rss_MiB"]) for r in csv.DictReader(fh)]
+        check(len(rss) >= 2 and all(v > 1.0 for v in rss), "soak resources.csv has no plausible RSS sample")
+        check(rss and ("%.2f MiB at the end" % rss[-1]) in md, "the soak's final RSS differs from resources.csv")
         print("report quick run: %.1f s wall" % res["wall_s"])
     if failures:
         print("%d check(s) failed" % len(failures))

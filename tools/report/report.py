@@ -823,6 +823,48 @@ def fig_campaign(camp, path):
     return stats
 
 
+def fig_soak(run_dir, path):
+    """RSS and the minimum distances over the soak; returns its numbers for the text."""
+    s = read_json(os.path.join(run_dir, "summary.json"))
+    world = read_json(os.path.join(run_dir, "world.json"))
+    r = read_csv_columns(os.path.join(run_dir, "resources.csv"))
+    m = read_csv_columns(os.path.join(run_dir, "metrics.csv"))
+    non_finite = 0
+    for name in ("metrics.csv", "trajectories.csv", "neighbors.csv"):
+        with open(os.path.join(run_dir, name)) as f:
+            next(f)
+            for line in f:
+                non_finite += sum(1 for c in line.rstrip("\n").split(",") if c.lower() in ("nan", "-nan", "inf", "-inf"))
+    t_r, rss = np.asarray(r["t_s"]), np.asarray(r["rss_MiB"])
+    i10 = int(np.argmin(np.abs(t_r - 600.0)))
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8, 5.2), sharex=True)
+    ax0.plot(t_r / 60.0, rss, "k-", lw=1.2)
+    ax0.axvline(t_r[i10] / 60.0, color="0.6", lw=0.8, ls=":")
+    ax0.set_ylabel("resident memory (MiB)")
+    ax0.set_ylim(0, 1.2 * float(np.nanmax(rss)))
+    ax0.grid(alpha=0.3)
+    ax0.set_title("Soak: %d UAVs, a loop of goals through a forest, %.0f min (%s)" % (
+        s["agents"], s["sim_time_s"] / 60.0, levels_text(s)), fontsize=9)
+    t_m = np.asarray(m["t_s"]) / 60.0
+    ax1.plot(t_m, m["min_uav_distance_m"], "k-", lw=0.6, label="minimum inter-UAV distance")
+    ax1.plot(t_m, m["min_obstacle_distance_m"], color="tab:green", lw=0.6, alpha=0.8,
+             label="minimum UAV-obstacle distance")
+    ax1.axhline(2 * world["body_radius_m"], color="k", lw=0.8, ls="--", label="UAV-UAV contact")
+    ax1.axhline(world["body_radius_m"], color="tab:green", lw=0.8, ls="--", label="UAV-obstacle contact")
+    ax1.set_xlabel("time (min)")
+    ax1.set_ylabel("distance (m)")
+    ax1.set_ylim(bottom=0)
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=7, loc="upper right")
+    save(fig, path)
+    return {"agents": s["agents"], "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"],
+            "rss_10min": float(rss[i10]), "rss_end": float(rss[-1]), "rss_max": float(np.nanmax(rss)),
+            "rss_growth_pct": 100.0 * (float(rss[-1]) / float(rss[i10]) - 1.0),
+            "uav_uav": s["collisions"]["uav_uav"], "uav_obstacle": s["collisions"]["uav_obstacle"],
+            "min_uav_m": s["min_uav_distance_m"], "goals_mean": s["goal_reached_fraction"] * len(world["goals"]),
+            "goals": len(world["goals"]), "non_finite": non_finite}
+
+
 def diff_sentence(ours, paper, unit, cause_lower, cause_higher, tol=0.05):
     if ours is None or not np.isfinite(ours):
         return "We have no value: the run produced none."
@@ -989,9 +1031,13 @@ def main():
             sets(CAMPAIGN_LEVELS + (["duration=8"] if quick else []))
         tasks.append(Task("campaign " + family, argv, out, 1 if quick else 2.5 * (CAMPAIGN_DRAWS + 3)))
         camp_tasks.append((family, key, unit, out, argv))
+    soak_out = os.path.join(work, "soak_forest")
+    soak_argv = ["run", scen("soak_forest"), "--out", soak_out, "--seed", "1", "--threads", "1", "--resources",
+                 "--quiet"] + (sets(["duration=60"]) if quick else [])
+    tasks.insert(0, Task("run soak_forest", soak_argv, soak_out, 2 if quick else 130))  # the longest: first
     rel = lambda argv: "uvswarm " + " ".join(argv).replace(ROOT + "/", "").replace(work, "$WORK")  # noqa: E731
 
-    n_fig = 11
+    n_fig = 12
     progress = Progress(sum(t.weight for t in tasks) + n_fig)
     runner = Runner(binary, args.jobs, progress)
     try:
@@ -1108,6 +1154,21 @@ def main():
                                     "%s %d, %d, %d, %s m, %d" % (f, st["draws"], st["contacts"], st["all_goals"],
                                                                   f2(st["min_m"]), st["below_1_5"])
                                     for f, st in camp_stats.items())})
+
+        soak = fig_soak(soak_out, os.path.join(stage, "fig_soak.png"))
+        progress.finish("soak figure", 1)
+        figures.append({"title": "The soak: an hour of flight through a forest",
+                        "images": ["fig_soak.png"], "commands": [rel(soak_argv)],
+                        "text": "`scenarios/soak_forest.yaml`: %d UAVs fly a 30 m square of goals through a forest "
+                                "at the complete system for %.0f s of simulated time (%.0f s of wall time, one "
+                                "thread). The process's resident memory (`resources.csv`, every 10 s): %s MiB at "
+                                "10 min, %s MiB at the end (%+.2f %%), at most %s MiB. Contacts: %d UAV-UAV, %d "
+                                "UAV-obstacle; the lowest UAV distance %s m; goals reached %.1f of the %d listed, per "
+                                "UAV on average; non-finite values in the run's CSV files: %d." % (
+                                    soak["agents"], soak["sim_time_s"], soak["wall_time_s"], f2(soak["rss_10min"]),
+                                    f2(soak["rss_end"]), soak["rss_growth_pct"], f2(soak["rss_max"]), soak["uav_uav"],
+                                    soak["uav_obstacle"], f2(soak["min_uav_m"]), soak["goals_mean"], soak["goals"],
+                                    soak["non_finite"])})
 
         # ---- the table
         f3 = S["forest_3"]
@@ -1227,6 +1288,7 @@ def main():
                        "fig13": {k: f13[k] for k in ["track_rmse_3d_m", "track_median_3d_m", "fix_rmse_3d_m",
                                                      "tracked_fraction"]},
                        "forest3_min_m": f3_min, "open4_min_uav_m": o4["min_uav_distance_m"], "campaigns": camp_stats,
+                       "soak": soak,
                        "runs_wall_s": runs_wall, "wall_s": wall_s, "quick": quick,
                        "task_wall_s": {t.name: t.wall_s for t in tasks}}, f, indent=1)
         progress.finish("RESULTS.md", 0)
