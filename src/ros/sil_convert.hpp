@@ -232,6 +232,7 @@ inline void to_msg(const agent::Command& c, const sim::AgentStatus& st, long tic
   s.failsafe = static_cast<std::uint8_t>(st.failsafe);
   s.failsafe_t_s = st.failsafe_t_s;
   s.frame_jump_m = st.frame_jump_m;
+  s.cameras_doubts = st.cameras_doubts;
   s.frame_jump_t_s = st.frame_jump_t_s;
 }
 
@@ -263,6 +264,7 @@ inline void from_msg(const SilCommand& m, agent::Command& c, sim::AgentStatus& s
                                                                                        : agent::Failsafe::kNone;
   st.failsafe_t_s = s.failsafe_t_s;
   st.frame_jump_m = s.frame_jump_m;
+  st.cameras_doubts = s.cameras_doubts;
   st.frame_jump_t_s = s.frame_jump_t_s;
 }
 

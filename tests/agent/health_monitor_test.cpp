@@ -1,6 +1,7 @@
 // Unit tests of src/uvswarm/agent/health_monitor: the self-check finds a laser that returns no scan,
 // or an empty one where an obstacle cannot have left its range, and a position that dead reckoning
-// can no longer hold within the bound; latched, with the time of the first failure.
+// can no longer hold within the bound, UV cameras that lose a crowd at once and see no neighbor again
+// (doubted first, late ones not at all); latched, with the time of the first failure.
 #include "uvswarm/agent/health_monitor.hpp"
 
 #include <gtest/gtest.h>
@@ -90,36 +91,80 @@ TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange
   EXPECT_EQ(neighbor.failsafe(), Failsafe::kNone);
 }
 
-TEST(HealthMonitor, TheCamerasAreLostWhenACrowdGoesUnfixedAtOnce) {
+// UVDAR's confirmed tracks of neighbors 0..n-1 (3 fixes confirm one), their last fixes stamped `fix_t_s`.
+std::vector<uvdar::NeighborTrack> tracks(int n, double fix_t_s) {
+  std::vector<uvdar::NeighborTrack> out(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) out[static_cast<std::size_t>(k)] = {.id = k, .t_s = fix_t_s, .hits = 10};
+  return out;
+}
+
+// Ticks from t0 to t1 (10 ms), the tracks fixed every 0.1 s (stamps `late_s` old) while `seen`.
+void fly(HealthMonitor& h, double t0, double t1, std::vector<uvdar::NeighborTrack>& tr, bool seen, double late_s = 0) {
   SensorFrame f;
-  auto tick = [&](HealthMonitor& h, double t, int fixed) {
+  for (double t = t0; t < t1 - 1e-9; t += 0.01) {
     f.t_s = t;
-    h.update({.frame = f, .neighbors_fixed = fixed});
-  };
-  // Three neighbors, then none from one tick to the next, for 0.5 s.
+    if (seen && std::fmod(t + 1e-6, 0.1) < 0.005)
+      for (auto& x : tr) x.t_s = t - late_s;
+    h.update({.frame = f, .tracks = tr, .confirm_hits = 3});
+  }
+}
+
+TEST(HealthMonitor, TheCamerasAreDoubtedWhenACrowdGoesUnfixedAtOnceAndLostWhenNoFixFollows) {
+  // Three neighbors fixed at 10 Hz, then no fix at all: doubted 0.5 s after the fresh ones aged
+  // (0.3 s after the last fix), lost 1 s later.
   HealthMonitor blind(params());
-  tick(blind, 0.0, 3);
-  tick(blind, 0.01, 0);
-  tick(blind, 0.5, 0);
-  EXPECT_EQ(blind.failsafe(), Failsafe::kNone) << "0.49 s";
-  tick(blind, 0.51, 0);
+  auto tr = tracks(3, 0.0);
+  fly(blind, 0.0, 1.0, tr, true);   // last fix at 0.9 s, fresh until 1.2 s
+  fly(blind, 1.0, 1.7, tr, false);  // the crowd unfixed at 1.21 s: in doubt from 1.71 s
+  EXPECT_FALSE(blind.cameras_doubted());
+  fly(blind, 1.7, 2.7, tr, false);
+  EXPECT_TRUE(blind.cameras_doubted());
+  EXPECT_EQ(blind.failsafe(), Failsafe::kNone) << "in doubt: not lost yet";
+  fly(blind, 2.7, 2.8, tr, false);
   EXPECT_EQ(blind.failsafe(), Failsafe::kCamerasLost);
-  // They leave the view one by one: no fault.
-  HealthMonitor leaving(params());
-  tick(leaving, 0.0, 3);
-  tick(leaving, 0.5, 2);
-  tick(leaving, 1.0, 1);
-  for (double t = 1.5; t < 5.0; t += 0.01) tick(leaving, t, 0);
-  EXPECT_EQ(leaving.failsafe(), Failsafe::kNone);
-  // A crowd unfixed for less than 0.5 s (a trunk across them): no fault.
-  HealthMonitor hidden(params());
-  tick(hidden, 0.0, 2);
-  tick(hidden, 0.01, 0);
-  tick(hidden, 0.4, 0);
-  tick(hidden, 0.41, 1);
-  tick(hidden, 2.0, 1);
-  EXPECT_EQ(hidden.failsafe(), Failsafe::kNone);
+  EXPECT_NEAR(blind.failsafe_t_s(), 1.21 + 0.5 + 1.0, 0.015);
+  EXPECT_EQ(blind.cameras_doubts(), 1);
   EXPECT_EQ(to_string(Failsafe::kCamerasLost), "cameras lost");
+
+  // In doubt, then a fix arrives: the doubt ends, nothing is lost.
+  HealthMonitor back(params());
+  tr = tracks(2, 0.0);
+  fly(back, 0.0, 1.0, tr, true);
+  fly(back, 1.0, 2.2, tr, false);
+  EXPECT_TRUE(back.cameras_doubted());
+  fly(back, 2.2, 6.0, tr, true);
+  EXPECT_FALSE(back.cameras_doubted());
+  EXPECT_EQ(back.failsafe(), Failsafe::kNone);
+  EXPECT_EQ(back.cameras_doubts(), 1);
+
+  // Late cameras (fixes 0.5 s old, the latency fault) still see: no doubt.
+  HealthMonitor late(params());
+  tr = tracks(3, 0.0);
+  fly(late, 0.0, 1.0, tr, true);
+  fly(late, 1.0, 10.0, tr, true, 0.5);
+  EXPECT_EQ(late.cameras_doubts(), 0);
+  EXPECT_EQ(late.failsafe(), Failsafe::kNone);
+
+  // They leave the view one by one: no doubt.
+  HealthMonitor leaving(params());
+  tr = tracks(3, 0.0);
+  fly(leaving, 0.0, 1.0, tr, true);
+  for (int gone = 1; gone <= 3; ++gone) {
+    tr.pop_back();
+    fly(leaving, gone * 1.0, gone * 1.0 + 1.0, tr, true);
+  }
+  fly(leaving, 4.0, 9.0, tr, false);
+  EXPECT_EQ(leaving.cameras_doubts(), 0);
+  EXPECT_EQ(leaving.failsafe(), Failsafe::kNone);
+
+  // Without UVDAR (confirm_hits 0), nothing is checked.
+  HealthMonitor none(params());
+  SensorFrame f;
+  for (int k = 0; k < 500; ++k) {
+    f.t_s = 0.01 * k;
+    none.update({.frame = f});
+  }
+  EXPECT_EQ(none.failsafe(), Failsafe::kNone);
 }
 
 TEST(HealthMonitor, ThePositionIsLostOnceDeadReckoningCanDriftPastTheBound) {

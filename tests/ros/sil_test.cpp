@@ -238,6 +238,7 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   st.failsafe_t_s = odd(26);
   st.frame_jump_m = odd(27);
   st.frame_jump_t_s = odd(28);
+  st.cameras_doubts = 29;
   ros1::SilCommand m;
   ros1::to_msg(c, st, 42, odd(25), m);
   agent::Command d;
@@ -269,6 +270,7 @@ TEST(SilMessages, CommandAndStatusRoundTripBitExactly) {
   EXPECT_TRUE(same_bits(su.failsafe_t_s, st.failsafe_t_s));
   EXPECT_TRUE(same_bits(su.frame_jump_m, st.frame_jump_m));
   EXPECT_TRUE(same_bits(su.frame_jump_t_s, st.frame_jump_t_s));
+  EXPECT_EQ(su.cameras_doubts, st.cameras_doubts);
 }
 
 // --- The whole run, through processes. ---

@@ -280,8 +280,10 @@ TEST(FaultsReaction, DarkCamerasLandEveryUavThatSeesItsNeighborsGo) {
   ASSERT_EQ(r.agents_why.size(), 3u);
   for (const auto& w : r.agents_why) {
     EXPECT_EQ(w.failsafe, "cameras lost") << w.why;
-    EXPECT_GE(w.failsafe_t_s, 8.5);
-    EXPECT_LE(w.failsafe_t_s, 9.0);
+    // The last fixes (by 8.0 s) age 0.3 s, the crowd goes unfixed, 0.5 s later the cameras are in
+    // doubt (the UAV stops), and with no fix in 1 s more they are lost.
+    EXPECT_GE(w.failsafe_t_s, 8.0 + 0.5 + 1.0);
+    EXPECT_LE(w.failsafe_t_s, 8.0 + 0.3 + 0.5 + 1.0 + 0.01);
   }
 }
 

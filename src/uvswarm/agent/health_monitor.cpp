@@ -56,11 +56,31 @@ void HealthMonitor::update(const HealthInput& in) {
       obstacle_t_s_.reset();  // What we see now may all leave the plane.
     }
   }
-  if (in.neighbors_fixed) {
-    const int n = *in.neighbors_fixed;
-    if (n == 0 && neighbors_fixed_ >= kCrowd) crowd_lost_t_s_ = frame.t_s;
-    if (n > 0) crowd_lost_t_s_.reset();
-    if (crowd_lost_t_s_ && frame.t_s - *crowd_lost_t_s_ + 1e-9 >= kCamerasLostAfter_s) fail(Failsafe::kCamerasLost, frame.t_s);
+  if (in.confirm_hits > 0) {
+    int n = 0;
+    bool arrived = false;  // A fix of any neighbor this tick.
+    for (const uvdar::NeighborTrack& tr : in.tracks) {
+      if (tr.id < 0 || tr.id >= kMaxIds) continue;
+      Seen& s = seen_[static_cast<std::size_t>(tr.id)];
+      if (tr.t_s != s.fix_t_s) {
+        s = {tr.t_s, frame.t_s};
+        arrived = true;
+      }
+      if (tr.hits >= in.confirm_hits && frame.t_s - s.arrived_t_s <= kFreshFix_s + 1e-9) ++n;
+    }
+    if (n == 0 && neighbors_fixed_ >= kCrowd && !crowd_lost_t_s_) crowd_lost_t_s_ = frame.t_s;
+    if (arrived || n > 0) {
+      crowd_lost_t_s_.reset();
+      cameras_doubted_ = false;
+    }
+    if (crowd_lost_t_s_) {
+      const double dark_s = frame.t_s - *crowd_lost_t_s_ + 1e-9;
+      if (dark_s >= kCamerasLostAfter_s && !cameras_doubted_) {
+        cameras_doubted_ = true;
+        ++cameras_doubts_;
+      }
+      if (dark_s >= kCamerasLostAfter_s + kCamerasConfirm_s) fail(Failsafe::kCamerasLost, frame.t_s);
+    }
     neighbors_fixed_ = n;
   }
   if (in.estimator) {

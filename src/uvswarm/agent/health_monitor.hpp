@@ -12,10 +12,14 @@
 //    tracks missed, which leave the plane when the heights change (measured: faultless paper runs
 //    lost single circles so, docs/faults.md). An empty scan in open space is no fault: a laser that
 //    goes dark there is found only once it should have shown an obstacle.
-//  - the UV cameras are lost when `kCrowd` or more neighbors, each fixed within the last
-//    `kFreshFix_s` (three fix periods), all go unfixed at once and stay so for `kCamerasLostAfter_s`:
-//    neighbors leave the view one by one (out of the field of view, behind a trunk), not together
-//    within one fix period; blind cameras lose them all at the same instant.
+//  - the UV cameras are doubted when `kCrowd` or more confirmed neighbors, each with a fix arrived
+//    within the last `kFreshFix_s` (three fix periods), all go without one at once and stay so for
+//    `kCamerasLostAfter_s`: neighbors leave the view one by one (out of the field of view, behind a
+//    trunk), not together within one fix period; blind cameras lose them all at the same instant.
+//    A fix counts when it arrives, however old its stamp: late cameras (latency) still see. Doubted,
+//    the UAV stops (Onboard); lost once no fix of any neighbor arrives for `kCamerasConfirm_s` more,
+//    the time to decode a neighbor back in view (the decoder's 24-frame window, 0.4 s at 60 fps,
+//    plus a fix period) twice over. A fix ends the doubt.
 //  - the position is lost once dead reckoning since the last GNSS fix can be off by more than
 //    `position_lost_m`: the drift bound sigma_v t + sigma_b t^2 / 2, with the estimator's own
 //    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
@@ -25,8 +29,11 @@
 #include <span>
 #include <string>
 
+#include <array>
+
 #include "uvswarm/agent/sensor_frame.hpp"
 #include "uvswarm/flight/estimator.hpp"
+#include "uvswarm/uvdar/neighbor_filter.hpp"
 
 namespace uvswarm::agent {
 
@@ -46,8 +53,9 @@ struct HealthInput {
   /// With a fresh scan, what ObstaclePerception extracted from it (in H).
   std::span<const ObstacleCircle> circles = {};
   std::span<const ObstacleLine> lines = {};
-  /// UVDAR: the confirmed neighbor tracks fixed within the last kFreshFix_s (none: no UVDAR).
-  std::optional<int> neighbors_fixed = std::nullopt;
+  /// UVDAR: its neighbor tracks, confirmed or not, and the fixes that confirm one (0: no UVDAR).
+  std::span<const uvdar::NeighborTrack> tracks = {};
+  int confirm_hits = 0;
   const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).
 };
 
@@ -57,11 +65,17 @@ class HealthMonitor {
   static constexpr int kCrowd = 2;
   static constexpr double kFreshFix_s = 0.3;
   static constexpr double kCamerasLostAfter_s = 0.5;
+  static constexpr double kCamerasConfirm_s = 1.0;
+  static constexpr int kMaxIds = 64;  ///< Blink IDs followed (the codebooks hold at most 14).
   explicit HealthMonitor(const HealthParams& params);
   void update(const HealthInput& in);
   /// The first failure found (kNone: none yet) and when, s.
   Failsafe failsafe() const { return failsafe_; }
   double failsafe_t_s() const { return failsafe_t_s_; }
+  /// The cameras are doubted (not yet lost): the UAV should stop where it is.
+  bool cameras_doubted() const { return cameras_doubted_; }
+  /// How often the cameras were doubted.
+  int cameras_doubts() const { return cameras_doubts_; }
 
  private:
   void fail(Failsafe f, double t_s);
@@ -71,8 +85,12 @@ class HealthMonitor {
   int bad_scans_ = 0;
   std::optional<double> obstacle_t_s_;  // The last scan with an obstacle, s,
   double obstacle_m_ = 0.0;             // and its nearest, m.
-  int neighbors_fixed_ = 0;            // Last tick's neighbors_fixed,
-  std::optional<double> crowd_lost_t_s_;  // and when a crowd of them went unfixed at once, s.
+  struct Seen { double fix_t_s = -1e300, arrived_t_s = -1e300; };  // A track's last fix: stamp, arrival.
+  std::array<Seen, kMaxIds> seen_{};
+  int neighbors_fixed_ = 0;            // Last tick's confirmed neighbors with a fresh fix,
+  std::optional<double> crowd_lost_t_s_;  // and when a crowd of them went without at once, s.
+  bool cameras_doubted_ = false;
+  int cameras_doubts_ = 0;
   std::optional<double> gnss_t_s_;     // The last GNSS fix, s,
   double sigma_v_mps_ = 0.0;           // and the estimate's velocity std then (worse lateral axis),
   double sigma_b_mps2_ = 0.0;          // and accelerometer-bias std.

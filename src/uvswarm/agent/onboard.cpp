@@ -44,14 +44,10 @@ const Command& Onboard::step(const SensorFrame& frame) {
   // without the laser or the cameras straight down (a sideways move would be blind to the obstacles
   // or the neighbors); without a position by the landing model, no pad (the relative senses still keep
   // it apart; a held position would drift with the dead reckoning, blind to the neighbors).
-  std::optional<int> neighbors_fixed;
-  if (neighbors_.uvdar_pipeline()) {
-    neighbors_fixed = 0;
-    for (const uvdar::NeighborTrack& tr : neighbors_.uvdar_filter().tracks())
-      if (neighbors_.uvdar_filter().is_confirmed(tr) && t_s - tr.t_s <= HealthMonitor::kFreshFix_s) ++*neighbors_fixed;
-  }
+  const bool uvdar = neighbors_.uvdar_pipeline() != nullptr;
   health_.update({.frame = frame, .circles = obstacles_.circles(), .lines = obstacles_.lines(),
-                  .neighbors_fixed = neighbors_fixed,
+                  .tracks = uvdar ? std::span(neighbors_.uvdar_filter().tracks()) : std::span<const uvdar::NeighborTrack>(),
+                  .confirm_hits = uvdar ? neighbors_.uvdar_filter().params().confirm_hits : 0,
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
     mission_.land_here();
@@ -64,6 +60,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
   bool model_ran = false;
   if (model_.due(t_s) && (!flight_ || flight_->swarming())) {
     const bool full = flight_ != nullptr, landing = full && flight_->landing();
+    // Cameras in doubt (health_monitor.hpp): stop where we are until a fix or the verdict.
+    const bool stop = full && !landing && health_.cameras_doubted();
     const Vec3 v_own_H = geometry::unrotate_yaw(own.yaw_rad, own.v_W);
     // Stages 2 and 3 at this step: the neighbors and the obstacles' particles, in H.
     // Until the landing descends (over its pad) the UAV flies to the pad as to a goal, at its height:
@@ -81,7 +79,8 @@ const Command& Onboard::step(const SensorFrame& frame) {
     shaping_.shape({.model = out, .own = own, .v_own_H = v_own_H, .circles = obstacles_.circles(),
                     .lines = obstacles_.lines(), .neighbors = nb.neighbors, .has_goal = goal.has_goal,
                     .goal_z_m = goal.goal_W.z(), .landing = landing,
-                    .yield = supervisor_ ? supervisor_->yield(t_s, landing) : std::nullopt},
+                    .yield = stop ? std::optional<Yield>(Yield{.slow_factor = 0.0, .z_m = own.p_W.z()})
+                             : supervisor_ ? supervisor_->yield(t_s, landing) : std::nullopt},
                    command_);
     if (landing) flight_->hold_descent(!mission_.descending());
     model_ran = true;

@@ -5,7 +5,7 @@
 //   1. own state            own_state_stage.hpp      the sample or the estimate (FlightStack::estimate); a ring for delayed detections
 //   2. neighbor perception  neighbor_perception.hpp  direct localization or UVDAR -> tracks in W -> the model's neighbors in H, with IDs
 //   3. obstacle perception  obstacle_perception.hpp  known circles and lines, or the laser's extraction -> inflated -> virtual particles
-//      (self-check)         health_monitor.hpp       a lost laser or position starts the failsafe: land where it is (full flight)
+//      (self-check)         health_monitor.hpp       a lost laser, position or camera set starts the failsafe: land where it is (full flight)
 //   4. mission              mission.hpp              the goal sequence; the take-off altitude, landing after the final goal
 //   5. swarm model          swarm_model_stage.hpp    swarm::step at lambda, with the circulation side's memory
 //   6. command shaping      command_shaping.hpp      every limit on the model's velocity, in one documented order -> Command
@@ -99,6 +99,8 @@ class Onboard {
   /// The self-check's failsafe (kNone: none) and when it started, s.
   Failsafe failsafe() const { return health_.failsafe(); }
   double failsafe_t_s() const { return health_.failsafe_t_s(); }
+  /// How often the self-check doubted the UV cameras (stopped the UAV until a fix or the verdict).
+  int cameras_doubts() const { return health_.cameras_doubts(); }
   /// The own state the last step used (the estimate at the full flight level).
   const OwnState& own() const { return own_state_.own(); }
 

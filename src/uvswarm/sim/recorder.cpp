@@ -239,6 +239,7 @@ nlohmann::ordered_json summary_json(const Scenario& s, const RunSummary& r, cons
                   {"circles_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.circles) / r.lidar.scans : 0.0},
                   {"lines_per_scan", r.lidar.scans ? static_cast<double>(r.lidar.lines) / r.lidar.scans : 0.0}};
   if (s.faults.any()) j["faults"] = faults_json(s.faults, r.faults);
+  j["self_check"] = {{"cameras_doubted", r.cameras_doubted}};
   if (!r.agents_why.empty()) {
     json why = json::array();
     for (const auto& w : r.agents_why)

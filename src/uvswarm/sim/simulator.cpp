@@ -58,6 +58,7 @@ AgentStatus status_of(const agent::Onboard& a) {
   s.lidar = a.lidar_counts();
   s.failsafe = a.failsafe();
   s.failsafe_t_s = a.failsafe_t_s();
+  s.cameras_doubts = a.cameras_doubts();
   return s;
 }
 
@@ -429,8 +430,10 @@ RunSummary Simulator::run(RunObserver* obs) {
   summary_.goal_reached_fraction = goal_reached_fraction();
   // Why a UAV missed a goal (or started a failsafe): its own self-check's words, else the clock.
   summary_.agents_why.clear();
+  summary_.cameras_doubted = 0;
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     const AgentStatus st = link_ ? remote_status_[i] : status_of(agents_[i]);
+    summary_.cameras_doubted += st.cameras_doubts;
     const int goals = static_cast<int>(sc_.swarm.goals_W.size());
     if (st.failsafe == agent::Failsafe::kNone && goals_reached_[i] >= goals) continue;
     RunSummary::AgentWhy w;

@@ -97,6 +97,7 @@ struct RunSummary {
     std::string why;                  ///< One line: "landed after position lost at 41.2 s", ...
   };
   std::vector<AgentWhy> agents_why;
+  int cameras_doubted = 0;           ///< Doubts of the UV cameras over all UAVs (summary.json "self_check").
 };
 
 class Simulator;
@@ -119,6 +120,7 @@ struct AgentStatus {
   double failsafe_t_s = -1.0;             ///< and when it started, s.
   double frame_jump_m = 0.0;              ///< Full flight: the largest jump of the odometry frame (FlightStack::frame_shift_W), m,
   double frame_jump_t_s = -1.0;           ///< and when, s.
+  int cameras_doubts = 0;                 ///< The self-check's doubts of the UV cameras (Onboard::cameras_doubts).
 };
 /// The status of an in-process agent.
 AgentStatus status_of(const agent::Onboard& a);

@@ -27,3 +27,4 @@ uint8 failsafe
 float64 failsafe_t_s
 float64 frame_jump_m
 float64 frame_jump_t_s
+int32 cameras_doubts
