@@ -32,11 +32,17 @@ Forest generate_forest(const ForestSpec& spec, std::uint64_t seed) {
     const Vec2 c{spec.min_W.x() + rng.uniform() * size.x(), spec.min_W.y() + rng.uniform() * size.y()};
     const double r = spec.radius_min_m + rng.uniform() * (spec.radius_max_m - spec.radius_min_m);
     bool ok = true;
-    for (const KeepOut& k : spec.keep_out)
-      if ((c - k.center_W).norm() < k.radius_m + r) { ok = false; break; }
+    for (const KeepOut& k : spec.keep_out) {
+      const double dx = c.x() - k.center_W.x(), dy = c.y() - k.center_W.y();
+      if (std::sqrt(dx * dx + dy * dy) < k.radius_m + r) { ok = false; break; }
+    }
     const DartGrid<2>::Cell cell = grid.cell(c - spec.min_W);
     ok = ok && !grid.any_near(cell, [&](int n) {
-      return (c - forest.trunks[static_cast<std::size_t>(n)].center_W).squaredNorm() < spacing2;
+      // Written out (the same sums as Eigen's norms), here and above: this runs for every dart, and
+      // Eigen's expression templates cost many calls each in an instrumented build (fuzzing).
+      const Vec2& t = forest.trunks[static_cast<std::size_t>(n)].center_W;
+      const double dx = c.x() - t.x(), dy = c.y() - t.y();
+      return dx * dx + dy * dy < spacing2;
     });
     if (ok) {
       grid.insert(cell, static_cast<int>(forest.trunks.size()));
