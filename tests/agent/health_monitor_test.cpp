@@ -37,14 +37,23 @@ std::vector<ObstacleCircle> trunks(int n, double nearest_m) {
   for (int k = 0; k < n; ++k) c.push_back({Vec3(nearest_m + 0.2 + k, 0.5 * k, 0), 0.2});
   return c;
 }
-const std::vector<ObstacleLine> kWall3m = {{Vec3(-1, 0, 0), Vec3(3, 0, 0)}};
+// A segment across our path 3 m ahead, `width_m` wide.
+std::vector<lidar::ExtractedSegment> segment_3m(double width_m) {
+  lidar::ExtractedSegment g;
+  g.a_H = Vec3(3, -width_m / 2, 0);
+  g.b_H = Vec3(3, width_m / 2, 0);
+  g.n_H = Vec3(-1, 0, 0);
+  g.p_nearest_H = Vec3(3, 0, 0);
+  return {g};
+}
+const std::vector<lidar::ExtractedSegment> kWall3m = segment_3m(4.0);
 
 // A scan at t = 0 with these obstacles extracted from it, then empty scans (all +inf) at `empty_t_s`:
 // the failsafe after them.
-Failsafe after_empty_scans(const std::vector<ObstacleCircle>& circles, const std::vector<ObstacleLine>& lines,
+Failsafe after_empty_scans(const std::vector<ObstacleCircle>& circles, const std::vector<lidar::ExtractedSegment>& segments,
                            std::initializer_list<double> empty_t_s, float first_m = 3.2f) {
   HealthMonitor h(params());
-  h.update({.frame = scan_frame(0.0, kInf, first_m), .circles = circles, .lines = lines});
+  h.update({.frame = scan_frame(0.0, kInf, first_m), .circles = circles, .segments = segments});
   for (double t : empty_t_s) h.update({.frame = scan_frame(t, kInf, kInf)});
   return h.failsafe();
 }
@@ -73,6 +82,10 @@ TEST(HealthMonitor, AnEmptyScanIsAFaultOnlyWhereAnObstacleCannotHaveLeftTheRange
   EXPECT_EQ(after_empty_scans(trunks(3, 3.0), {}, {0.1, 0.2, 0.3}), Failsafe::kLaserLost);
   // A wall's face likewise.
   EXPECT_EQ(after_empty_scans({}, kWall3m, {0.1, 0.2, 0.3}), Failsafe::kLaserLost);
+  // A segment no wider than a neighbor (the extraction's 1 m) may be one, which leaves the plane:
+  // a body-fixed laser fitted 11 returns of an untracked neighbor so, 0.5 m wide.
+  EXPECT_EQ(after_empty_scans({}, segment_3m(0.5), {0.1, 0.2, 0.3}), Failsafe::kNone);
+  EXPECT_EQ(after_empty_scans({}, segment_3m(1.0), {0.1, 0.2, 0.3}), Failsafe::kLaserLost) << "at the bound: a wall";
   // One or two circles may be neighbors the tracks missed, which leave the plane: no fault.
   EXPECT_EQ(after_empty_scans(trunks(2, 3.0), {}, {0.1, 0.2, 0.3}), Failsafe::kNone);
   // The trunks seen, then a scan of just two: the memory is of what may leave the plane.

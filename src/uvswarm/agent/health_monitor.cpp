@@ -19,8 +19,9 @@ std::string to_string(Failsafe f) {
 }
 
 HealthMonitor::HealthMonitor(const HealthParams& params) : params_(params) {
-  UVSWARM_CHECK(params_.laser_bad_scans >= 1 && params_.max_speed_mps > 0.0 && params_.position_lost_m > 0.0,
-                "health: laser_bad_scans >= 1, max_speed_mps > 0, position_lost_m > 0");
+  UVSWARM_CHECK(params_.laser_bad_scans >= 1 && params_.max_speed_mps > 0.0 && params_.position_lost_m > 0.0 &&
+                    params_.wall_min_extent_m >= 0.0,
+                "health: laser_bad_scans >= 1, max_speed_mps > 0, position_lost_m > 0, wall_min_extent_m >= 0");
 }
 
 void HealthMonitor::fail(Failsafe f, double t_s) {
@@ -46,10 +47,13 @@ void HealthMonitor::update(const HealthInput& in) {
     } else {
       bad_scans_ = 0;
     }
-    if (any_return && (!in.lines.empty() || static_cast<int>(in.circles.size()) >= kForestCircles)) {
-      double nearest = std::numeric_limits<double>::infinity();
+    // The nearest of what cannot leave the scan plane: wall faces, and a forest's circles.
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const lidar::ExtractedSegment& g : in.segments)
+      if ((g.b_H - g.a_H).norm() >= params_.wall_min_extent_m) nearest = std::min(nearest, g.p_nearest_H.head<2>().norm());
+    if (static_cast<int>(in.circles.size()) >= kForestCircles)
       for (const ObstacleCircle& c : in.circles) nearest = std::min(nearest, c.c_H.head<2>().norm() - c.radius_m);
-      for (const ObstacleLine& l : in.lines) nearest = std::min(nearest, l.p_nearest_H.head<2>().norm());
+    if (any_return && nearest < std::numeric_limits<double>::infinity()) {
       obstacle_t_s_ = s.t_s;
       obstacle_m_ = nearest;
     } else if (any_return) {

@@ -8,10 +8,12 @@
 //    obstacles that cannot leave the scan plane were extracted, the nearest r m away at t_r, with
 //    r + 2 v_max (t - t_r) < range_max (they cannot have left the laser's range, and span several
 //    beams even there: 1600 per turn, 5.5 cm apart at 14 m). Which cannot leave the plane: a wall's
-//    face (a line), or `kForestCircles` separate circles; one or two circles may be neighbors the
-//    tracks missed, which leave the plane when the heights change (measured: faultless paper runs
-//    lost single circles so, docs/faults.md). An empty scan in open space is no fault: a laser that
-//    goes dark there is found only once it should have shown an obstacle.
+//    face (a segment wider than any neighbor, `wall_min_extent_m`: the extraction's own bound on a
+//    neighbor's group), or `kForestCircles` separate circles. One or two circles, or a short segment,
+//    may be neighbors the tracks missed, which leave the plane when the heights change (measured:
+//    faultless runs lost single circles so, and a body-fixed laser a neighbor's 11 returns fitted as a
+//    segment; docs/faults.md). An empty scan in open space is no fault: a laser that goes dark there is
+//    found only once it should have shown an obstacle.
 //  - the UV cameras are doubted when `kCrowd` or more confirmed neighbors, each with a fix arrived
 //    within the last `kFreshFix_s` (three fix periods), all go without one at once and stay so for
 //    `kCamerasLostAfter_s`: neighbors leave the view one by one (out of the field of view, behind a
@@ -33,6 +35,7 @@
 
 #include "uvswarm/agent/sensor_frame.hpp"
 #include "uvswarm/flight/estimator.hpp"
+#include "uvswarm/lidar/extraction.hpp"
 #include "uvswarm/uvdar/neighbor_filter.hpp"
 
 namespace uvswarm::agent {
@@ -46,13 +49,16 @@ struct HealthParams {
   /// The drift bound that loses the position, m (> 0): the goal margin, the navigation error the
   /// mission allows for (MissionParams::goal_margin_m at the full flight level).
   double position_lost_m = 1.0;
+  /// A segment at least this wide is a wall's face, not a neighbor, m (the extraction's
+  /// neighbor_max_extent_m).
+  double wall_min_extent_m = 1.0;
 };
 
 struct HealthInput {
   const SensorFrame& frame;                            ///< This tick's samples (laser, GNSS).
   /// With a fresh scan, what ObstaclePerception extracted from it (in H).
   std::span<const ObstacleCircle> circles = {};
-  std::span<const ObstacleLine> lines = {};
+  std::span<const lidar::ExtractedSegment> segments = {};
   /// UVDAR: its neighbor tracks, confirmed or not, and the fixes that confirm one (0: no UVDAR).
   std::span<const uvdar::NeighborTrack> tracks = {};
   int confirm_hits = 0;

@@ -45,7 +45,9 @@ const Command& Onboard::step(const SensorFrame& frame) {
   // or the neighbors); without a position by the landing model, no pad (the relative senses still keep
   // it apart; a held position would drift with the dead reckoning, blind to the neighbors).
   const bool uvdar = neighbors_.uvdar_pipeline() != nullptr;
-  health_.update({.frame = frame, .circles = obstacles_.circles(), .lines = obstacles_.lines(),
+  const lidar::Extractor* laser = obstacles_.lidar_extractor();
+  health_.update({.frame = frame, .circles = obstacles_.circles(),
+                  .segments = laser ? std::span(laser->segments()) : std::span<const lidar::ExtractedSegment>(),
                   .tracks = uvdar ? std::span(neighbors_.uvdar_filter().tracks()) : std::span<const uvdar::NeighborTrack>(),
                   .confirm_hits = uvdar ? neighbors_.uvdar_filter().params().confirm_hits : 0,
                   .estimator = flight_ ? &flight_->estimator_state() : nullptr});

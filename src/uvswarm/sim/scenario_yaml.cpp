@@ -588,6 +588,7 @@ void resolve_agent_config(Scenario& s, MapReader& r) {
   // allows for (a zero margin: the full flight level's).
   ag.health.max_speed_mps = ag.model.max_speed_mps;
   ag.health.position_lost_m = ag.mission.goal_margin_m > 0.0 ? ag.mission.goal_margin_m : kFullFlightGoalMargin_m;
+  if (ag.obstacles.lidar) ag.health.wall_min_extent_m = ag.obstacles.lidar->neighbor_max_extent_m;
 
   // 6. Command shaping (the floor: read_swarm). The altitude band by default only with UVDAR; full
   // flight: the approach cap, braking at flight.approach_decel times the MPC's a_max.
