@@ -27,11 +27,10 @@
 //    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
-
-#include <array>
 
 #include "uvswarm/agent/sensor_frame.hpp"
 #include "uvswarm/flight/estimator.hpp"
