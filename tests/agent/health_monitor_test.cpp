@@ -150,6 +150,23 @@ TEST(HealthMonitor, TheCamerasAreDoubtedWhenACrowdGoesUnfixedAtOnceAndLostWhenNo
   EXPECT_EQ(back.failsafe(), Failsafe::kNone);
   EXPECT_EQ(back.cameras_doubts(), 1);
 
+  // Markers without a fix (a decoder that cannot read them for a while) keep the doubt, never the
+  // verdict; once they are gone too, 1 s later, the cameras are lost.
+  HealthMonitor unread(params());
+  tr = tracks(2, 0.0);
+  fly(unread, 0.0, 1.0, tr, true);
+  SensorFrame g;
+  for (double t = 1.0; t < 6.0 - 1e-9; t += 0.01) {
+    g.t_s = t;
+    unread.update({.frame = g, .tracks = tr, .confirm_hits = 3, .markers = 4});
+  }
+  EXPECT_TRUE(unread.cameras_doubted());
+  EXPECT_EQ(unread.failsafe(), Failsafe::kNone);
+  fly(unread, 6.0, 6.95, tr, false);
+  EXPECT_EQ(unread.failsafe(), Failsafe::kNone) << "0.95 s without a marker";
+  fly(unread, 6.95, 7.1, tr, false);
+  EXPECT_EQ(unread.failsafe(), Failsafe::kCamerasLost);
+
   // Late cameras (fixes 0.5 s old, the latency fault) still see: no doubt.
   HealthMonitor late(params());
   tr = tracks(3, 0.0);

@@ -72,6 +72,7 @@ void HealthMonitor::update(const HealthInput& in) {
       }
       if (tr.hits >= in.confirm_hits && frame.t_s - s.arrived_t_s <= kFreshFix_s + 1e-9) ++n;
     }
+    if (in.markers > 0) marker_t_s_ = frame.t_s;
     if (n == 0 && neighbors_fixed_ >= kCrowd && !crowd_lost_t_s_) crowd_lost_t_s_ = frame.t_s;
     if (arrived || n > 0) {
       crowd_lost_t_s_.reset();
@@ -83,7 +84,8 @@ void HealthMonitor::update(const HealthInput& in) {
         cameras_doubted_ = true;
         ++cameras_doubts_;
       }
-      if (dark_s >= kCamerasLostAfter_s + kCamerasConfirm_s) fail(Failsafe::kCamerasLost, frame.t_s);
+      if (dark_s >= kCamerasLostAfter_s + kCamerasConfirm_s && frame.t_s - marker_t_s_ + 1e-9 >= kCamerasConfirm_s)
+        fail(Failsafe::kCamerasLost, frame.t_s);
     }
     neighbors_fixed_ = n;
   }

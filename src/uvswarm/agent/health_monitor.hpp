@@ -19,9 +19,11 @@
 //    `kCamerasLostAfter_s`: neighbors leave the view one by one (out of the field of view, behind a
 //    trunk), not together within one fix period; blind cameras lose them all at the same instant.
 //    A fix counts when it arrives, however old its stamp: late cameras (latency) still see. Doubted,
-//    the UAV stops (Onboard); lost once no fix of any neighbor arrives for `kCamerasConfirm_s` more,
-//    the time to decode a neighbor back in view (the decoder's 24-frame window, 0.4 s at 60 fps,
-//    plus a fix period) twice over. A fix ends the doubt.
+//    the UAV stops (Onboard); lost once no fix of any neighbor arrives and no camera shows a single
+//    marker for `kCamerasConfirm_s` more, the time to decode a neighbor back in view (the decoder's
+//    24-frame window, 0.4 s at 60 fps, plus a fix period) twice over. A fix ends the doubt; markers
+//    without a fix keep it (dark cameras show none; a tilting body-fixed rig can show markers the
+//    decoder cannot read for a while: docs/faults.md).
 //  - the position is lost once dead reckoning since the last GNSS fix can be off by more than
 //    `position_lost_m`: the drift bound sigma_v t + sigma_b t^2 / 2, with the estimator's own
 //    velocity and accelerometer-bias standard deviations at that fix (laterally, the worse axis).
@@ -61,6 +63,7 @@ struct HealthInput {
   /// UVDAR: its neighbor tracks, confirmed or not, and the fixes that confirm one (0: no UVDAR).
   std::span<const uvdar::NeighborTrack> tracks = {};
   int confirm_hits = 0;
+  int markers = 0;  ///< UVDAR: the points detected in the cameras' latest frames.
   const flight::EstimatorState* estimator = nullptr;   ///< Full flight: the estimator (its covariance).
 };
 
@@ -95,6 +98,7 @@ class HealthMonitor {
   int neighbors_fixed_ = 0;            // Last tick's confirmed neighbors with a fresh fix,
   std::optional<double> crowd_lost_t_s_;  // and when a crowd of them went without at once, s.
   bool cameras_doubted_ = false;
+  double marker_t_s_ = -1e300;           // The last tick a camera showed a marker, s.
   int cameras_doubts_ = 0;
   std::optional<double> gnss_t_s_;     // The last GNSS fix, s,
   double sigma_v_mps_ = 0.0;           // and the estimate's velocity std then (worse lateral axis),

@@ -44,13 +44,20 @@ const Command& Onboard::step(const SensorFrame& frame) {
   // without the laser or the cameras straight down (a sideways move would be blind to the obstacles
   // or the neighbors); without a position by the landing model, no pad (the relative senses still keep
   // it apart; a held position would drift with the dead reckoning, blind to the neighbors).
-  const bool uvdar = neighbors_.uvdar_pipeline() != nullptr;
+  const uvdar::Pipeline* pipeline = neighbors_.uvdar_pipeline();
+  const bool uvdar = pipeline != nullptr;
+  int markers = 0;
+  for (int c = 0; uvdar && c < pipeline->cameras(); ++c) markers += static_cast<int>(pipeline->last_points(c).size());
   const lidar::Extractor* laser = obstacles_.lidar_extractor();
-  health_.update({.frame = frame, .circles = obstacles_.circles(),
-                  .segments = laser ? std::span(laser->segments()) : std::span<const lidar::ExtractedSegment>(),
-                  .tracks = uvdar ? std::span(neighbors_.uvdar_filter().tracks()) : std::span<const uvdar::NeighborTrack>(),
-                  .confirm_hits = uvdar ? neighbors_.uvdar_filter().params().confirm_hits : 0,
-                  .estimator = flight_ ? &flight_->estimator_state() : nullptr});
+  // Not once landed: a UAV on the ground has no failsafe left to start (and its laser, a few
+  // centimetres up, can see nothing at all).
+  if (!(flight_ && flight_->landed_s()))
+    health_.update({.frame = frame, .circles = obstacles_.circles(),
+                    .segments = laser ? std::span(laser->segments()) : std::span<const lidar::ExtractedSegment>(),
+                    .tracks = uvdar ? std::span(neighbors_.uvdar_filter().tracks()) : std::span<const uvdar::NeighborTrack>(),
+                    .confirm_hits = uvdar ? neighbors_.uvdar_filter().params().confirm_hits : 0,
+                    .markers = markers,
+                    .estimator = flight_ ? &flight_->estimator_state() : nullptr});
   if (flight_ && health_.failsafe() != Failsafe::kNone) {
     mission_.land_here();
     flight_->land_now(t_s, /*hold_position=*/health_.failsafe() != Failsafe::kPositionLost);
