@@ -95,6 +95,8 @@ class FlightStack {
   /// The swarm model drives the UAV (swarming or landing).
   bool swarming() const { return phase_ == FlightPhase::kSwarm || phase_ == FlightPhase::kLanding; }
   bool landing() const { return phase_ == FlightPhase::kLanding; }
+  /// In the landing's final descent (below final_descent_height_m, straight down), or landed.
+  bool final_descent() const { return (landing() && final_descent_) || phase_ == FlightPhase::kLanded; }
   const flight::FlightEstimate& flight_estimate() const { return estimate_; }
   const flight::MpcStats& mpc_stats() const { return mpc_.stats(); }
   /// The MPC's predicted positions step_s, 2 step_s, ... ahead (the supervisor's message), m.

@@ -49,9 +49,9 @@ const Command& Onboard::step(const SensorFrame& frame) {
   int markers = 0;
   for (int c = 0; uvdar && c < pipeline->cameras(); ++c) markers += static_cast<int>(pipeline->last_points(c).size());
   const lidar::Extractor* laser = obstacles_.lidar_extractor();
-  // Not once landed: a UAV on the ground has no failsafe left to start (and its laser, a few
-  // centimetres up, can see nothing at all).
-  if (!(flight_ && flight_->landed_s()))
+  // Not from the landing's final descent on: the UAV already goes straight down with its position
+  // held, as every failsafe would have it (and its laser, a few centimetres up, may see nothing).
+  if (!(flight_ && flight_->final_descent()))
     health_.update({.frame = frame, .circles = obstacles_.circles(),
                     .segments = laser ? std::span(laser->segments()) : std::span<const lidar::ExtractedSegment>(),
                     .tracks = uvdar ? std::span(neighbors_.uvdar_filter().tracks()) : std::span<const uvdar::NeighborTrack>(),
